@@ -169,23 +169,20 @@ public:
                 if (t < neighbor(t, i)) f(t, i);
         });
     }
+    /// One edge (a < b) with a tet containing it.
+    struct EdgeRef {
+        VertexId a, b;
+        TetId tet;
+    };
+    /// Every edge once, in increasing (a, b) order (built from the vertex
+    /// stars in linear time; no sort of all edges).
+    void collect_edges(std::vector<EdgeRef>& edges) const;
     /// Calls f(t, a, b) once per edge (a < b), in increasing (a, b) order, with
     /// t a tet containing it. The mesh must not change during the iteration.
     template <class F> void for_each_edge(F&& f) const {
-        std::vector<std::pair<std::uint64_t, std::uint32_t>> keys;  // (a << 32 | b, tet)
-        keys.reserve(6 * num_tets());
-        for_each_tet([&](TetId t) {
-            for (const auto& e : kTetEdge) {
-                std::uint64_t a = vertex(t, e[0]).value, b = vertex(t, e[1]).value;
-                if (b < a) std::swap(a, b);
-                keys.emplace_back(a << 32 | b, t.value);
-            }
-        });
-        std::sort(keys.begin(), keys.end());
-        for (std::size_t k = 0; k < keys.size(); ++k)
-            if (k == 0 || keys[k].first != keys[k - 1].first)
-                f(TetId(keys[k].second), VertexId(static_cast<std::uint32_t>(keys[k].first >> 32)),
-                  VertexId(static_cast<std::uint32_t>(keys[k].first & 0xffffffffu)));
+        std::vector<EdgeRef> edges;
+        collect_edges(edges);
+        for (const EdgeRef& e : edges) f(e.tet, e.a, e.b);
     }
 
     /// Checks adjacency symmetry, conformity of glued faces, orientation of
@@ -208,6 +205,7 @@ private:
     // thread-safe.
     mutable std::vector<std::uint32_t> stamps_;
     mutable std::uint32_t stamp_ = 0;
+    mutable std::vector<TetId> query_scratch_;  ///< the ball/shell of the queries that do not return it
 };
 
 }  // namespace mavr

@@ -89,15 +89,30 @@ void TetMesh::vertex_ball(VertexId v, std::vector<TetId>& ball) const {
 }
 
 TetId TetMesh::find_edge(VertexId a, VertexId b) const {
-    std::vector<TetId> ball;
-    vertex_ball(a, ball);
-    for (TetId t : ball)
+    // Breadth-first search of the ball of a, stopping at the first tet with b.
+    std::vector<TetId>& queue = query_scratch_;
+    queue.clear();
+    const TetId first = incident_tet(a);
+    if (!first.valid()) return TetId{};
+    const std::uint32_t stamp = next_stamp();
+    stamps_[first.index()] = stamp;
+    queue.push_back(first);
+    for (std::size_t k = 0; k < queue.size(); ++k) {
+        const TetId t = queue[k];
         if (contains(t, b)) return t;
+        for (int i = 0; i < 4; ++i) {
+            if (vertex(t, i) == a) continue;
+            const TetId u = neighbor(t, i);
+            if (stamps_[u.index()] == stamp) continue;
+            stamps_[u.index()] = stamp;
+            queue.push_back(u);
+        }
+    }
     return TetId{};
 }
 
 void TetMesh::vertex_neighbors(VertexId v, std::vector<VertexId>& ring) const {
-    std::vector<TetId> ball;
+    std::vector<TetId>& ball = query_scratch_;
     vertex_ball(v, ball);
     ring.clear();
     for (TetId t : ball)
@@ -108,7 +123,7 @@ void TetMesh::vertex_neighbors(VertexId v, std::vector<VertexId>& ring) const {
 }
 
 void TetMesh::link_faces(VertexId v, std::vector<std::array<VertexId, 3>>& faces) const {
-    std::vector<TetId> ball;
+    std::vector<TetId>& ball = query_scratch_;
     vertex_ball(v, ball);
     faces.clear();
     for (TetId t : ball) {
@@ -118,7 +133,7 @@ void TetMesh::link_faces(VertexId v, std::vector<std::array<VertexId, 3>>& faces
 }
 
 void TetMesh::vertex_labels(VertexId v, std::vector<Label>& labels) const {
-    std::vector<TetId> ball;
+    std::vector<TetId>& ball = query_scratch_;
     vertex_ball(v, ball);
     labels.clear();
     for (TetId t : ball) labels.push_back(label(t));
@@ -126,11 +141,43 @@ void TetMesh::vertex_labels(VertexId v, std::vector<Label>& labels) const {
 }
 
 void TetMesh::edge_labels(VertexId a, VertexId b, TetId start, std::vector<Label>& labels) const {
-    std::vector<TetId> shell;
+    std::vector<TetId>& shell = query_scratch_;
     edge_shell(a, b, start, shell);
     labels.clear();
     for (TetId t : shell) labels.push_back(label(t));
     sort_unique(labels);
+}
+
+void TetMesh::collect_edges(std::vector<EdgeRef>& edges) const {
+    // Tets per vertex (CSR by counting), then each vertex's higher neighbours.
+    const std::size_t nv = vertex_capacity();
+    std::vector<std::uint32_t> offset(nv + 1, 0);
+    for_each_tet([&](TetId t) {
+        for (VertexId v : vertices(t)) ++offset[v.index() + 1];
+    });
+    for (std::size_t v = 0; v < nv; ++v) offset[v + 1] += offset[v];
+    std::vector<TetId> star(offset[nv]);
+    {
+        std::vector<std::uint32_t> fill(offset.begin(), offset.end() - 1);
+        for_each_tet([&](TetId t) {
+            for (VertexId v : vertices(t)) star[fill[v.index()]++] = t;
+        });
+    }
+    std::vector<VertexId> seen(nv);  // seen[w] == a: edge (a, w) already listed
+    edges.clear();
+    edges.reserve(offset[nv] * 3 / 8 + 16);  // about 1.2 edges per tet in a tet mesh
+    for (std::size_t ai = 0; ai < nv; ++ai) {
+        const VertexId a(static_cast<std::uint32_t>(ai));
+        const std::size_t begin = edges.size();
+        for (std::uint32_t k = offset[ai]; k < offset[ai + 1]; ++k)
+            for (VertexId w : vertices(star[k]))
+                if (a < w && seen[w.index()] != a) {
+                    seen[w.index()] = a;
+                    edges.push_back({a, w, star[k]});
+                }
+        std::sort(edges.begin() + static_cast<std::ptrdiff_t>(begin), edges.end(),
+                  [](const EdgeRef& x, const EdgeRef& y) { return x.b < y.b; });
+    }
 }
 
 }  // namespace mavr

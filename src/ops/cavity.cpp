@@ -6,13 +6,7 @@ namespace mavr::ops {
 
 namespace {
 
-struct FaceEntry {
-    std::array<VertexId, 3> key;     // sorted
-    std::array<VertexId, 3> ordered; // as the owner sees it (kTetFace order)
-    bool is_new;
-    std::uint32_t tet;               // new tet index, or outer TetId
-    int face;
-};
+using FaceEntry = CavityPlan::FaceEntry;
 
 std::array<VertexId, 3> sorted(std::array<VertexId, 3> f) {
     std::sort(f.begin(), f.end());
@@ -23,12 +17,13 @@ std::array<VertexId, 3> sorted(std::array<VertexId, 3> f) {
 }  // namespace
 
 bool plan_cavity(const TetMesh& mesh, CavityPlan& plan) {
-    std::vector<TetId> old = plan.old_tets;
+    std::vector<TetId>& old = plan.sorted_old_;
+    old.assign(plan.old_tets.begin(), plan.old_tets.end());
     std::sort(old.begin(), old.end());
     auto is_old = [&](TetId t) { return std::binary_search(old.begin(), old.end(), t); };
 
-    std::vector<FaceEntry> faces;
-    faces.reserve(4 * (plan.old_tets.size() + plan.new_tets.size()));
+    std::vector<FaceEntry>& faces = plan.faces_;
+    faces.clear();
     for (TetId t : plan.old_tets)
         for (int i = 0; i < 4; ++i) {
             const TetId u = mesh.neighbor(t, i);

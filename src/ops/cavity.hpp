@@ -28,6 +28,24 @@ struct CavityPlan {
     // (new tet index << 2 | face) for new-new gluings, or the outer tet/face.
     struct Link { bool to_new; std::uint32_t tet; int face; };
     std::vector<std::array<Link, 4>> links;
+
+    /// Empties the plan, keeping its buffers: one plan serves many operations.
+    void clear() {
+        old_tets.clear();
+        new_tets.clear();
+        links.clear();
+    }
+
+    // Scratch of plan_cavity (the faces to match), kept to avoid reallocating.
+    struct FaceEntry {
+        std::array<VertexId, 3> key;      // sorted
+        std::array<VertexId, 3> ordered;  // as the owner sees it (kTetFace order)
+        bool is_new;
+        std::uint32_t tet;                // new tet index, or outer TetId
+        int face;
+    };
+    std::vector<FaceEntry> faces_;
+    std::vector<TetId> sorted_old_;
 };
 
 /// Checks that `new_tets` close the cavity of `old_tets` (which must be

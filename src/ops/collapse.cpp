@@ -37,82 +37,76 @@ bool may_move_onto(const TetMesh& mesh, const VertexStar& moving, VertexKind km,
     return true;
 }
 
-bool sorted_intersection_equals(std::vector<VertexId> x, std::vector<VertexId> y, std::vector<VertexId> expected) {
-    std::sort(x.begin(), x.end());
-    std::sort(y.begin(), y.end());
-    std::sort(expected.begin(), expected.end());
-    std::vector<VertexId> common;
-    std::set_intersection(x.begin(), x.end(), y.begin(), y.end(), std::back_inserter(common));
-    return common == expected;
-}
-
 using Edge = std::array<VertexId, 2>;
-Edge make_edge(VertexId x, VertexId y) { return x < y ? Edge{x, y} : Edge{y, x}; }
+
+// The link conditions (Dey et al. 1999, as used by Faraj et al. 2016 section
+// 4.3) below use the stars' O(1) neighbour lookup; nothing is sorted or
+// allocated. Lk(a) and Lk(b) always share the ring of ab and its edges, so
+// each condition only looks for something shared beyond that.
 
 // Link condition in the closed complex: Lk(a) and Lk(b) meet exactly in
 // Lk(ab) (its vertices: the ring of ab; its edges: the ring's edges).
 bool link_condition(const TetMesh& mesh, const VertexStar& sa, const VertexStar& sb, const std::vector<VertexId>& ring) {
-    std::vector<VertexId> na, nb;
-    for (const auto& n : sa.neighbors)
-        if (n.w != sb.v) na.push_back(n.w);
+    std::size_t common = 0;
     for (const auto& n : sb.neighbors)
-        if (n.w != sa.v) nb.push_back(n.w);
-    if (!sorted_intersection_equals(na, nb, ring)) return false;
-    std::vector<VertexId> sorted_ring = ring;
-    std::sort(sorted_ring.begin(), sorted_ring.end());
-    auto in_ring = [&](VertexId v) { return std::binary_search(sorted_ring.begin(), sorted_ring.end(), v); };
-    auto link_edges = [&](const VertexStar& s) {
-        std::vector<Edge> edges;
-        for (TetId t : s.ball) {
-            const int i = mesh.local_index(t, s.v);
-            const auto& f = kTetFace[i];
-            for (int k = 0; k < 3; ++k) {
-                const VertexId x = mesh.vertex(t, f[k]), y = mesh.vertex(t, f[(k + 1) % 3]);
-                if (in_ring(x) && in_ring(y)) edges.push_back(make_edge(x, y));
-            }
-        }
-        std::sort(edges.begin(), edges.end());
-        edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
-        return edges;
+        if (n.w != sa.v && sa.find(n.w)) ++common;
+    if (common != ring.size()) return false;  // a common neighbour off the ring
+    auto ring_position = [&](VertexId v) {
+        const auto it = std::find(ring.begin(), ring.end(), v);
+        return it == ring.end() ? -1 : static_cast<int>(it - ring.begin());
     };
-    const auto ea = link_edges(sa), eb = link_edges(sb);
-    std::vector<Edge> common;
-    std::set_intersection(ea.begin(), ea.end(), eb.begin(), eb.end(), std::back_inserter(common));
-    std::vector<Edge> ring_edges;
-    for (std::size_t k = 0; k < ring.size(); ++k) ring_edges.push_back(make_edge(ring[k], ring[(k + 1) % ring.size()]));
-    std::sort(ring_edges.begin(), ring_edges.end());
-    return common == ring_edges;
-}
-
-// Link condition in the 2-complex of boundary facets.
-bool boundary_link_condition(const VertexStar& sa, const VertexStar& sb) {
-    std::vector<VertexId> na, nb, expected;
-    for (const auto& n : sa.neighbors)
-        if (n.boundary_facets > 0 && n.w != sb.v) na.push_back(n.w);
-    for (const auto& n : sb.neighbors)
-        if (n.boundary_facets > 0 && n.w != sa.v) nb.push_back(n.w);
-    for (const auto& e : sa.boundary_link) {  // facets (a, b, c): c is in Lk_B(ab)
-        if (e[0] == sb.v) expected.push_back(e[1]);
-        if (e[1] == sb.v) expected.push_back(e[0]);
+    const int n = static_cast<int>(ring.size());
+    // An edge xy of Lk(a) between two ring vertices that are not consecutive
+    // on the ring must not be in Lk(b), i.e. no tet (b, x, y, .) without a.
+    auto in_link_of_b = [&](VertexId x, VertexId y) {
+        for (TetId t : sb.ball)
+            if (!mesh.contains(t, sa.v) && mesh.contains(t, x) && mesh.contains(t, y)) return true;
+        return false;
+    };
+    for (TetId t : sa.ball) {
+        if (mesh.contains(t, sb.v)) continue;  // the shell: its link edges are ring edges
+        const auto& f = kTetFace[mesh.local_index(t, sa.v)];
+        for (int k = 0; k < 3; ++k) {
+            const VertexId x = mesh.vertex(t, f[k]), y = mesh.vertex(t, f[(k + 1) % 3]);
+            const int i = ring_position(x), j = ring_position(y);
+            if (i < 0 || j < 0) continue;
+            const int d = (i - j + n) % n;
+            if (d == 1 || d == n - 1) continue;
+            if (in_link_of_b(x, y)) return false;
+        }
     }
-    if (!sorted_intersection_equals(na, nb, expected)) return false;
-    std::vector<Edge> ea(sa.boundary_link.begin(), sa.boundary_link.end()),
-        eb(sb.boundary_link.begin(), sb.boundary_link.end());
-    std::sort(ea.begin(), ea.end());
-    std::sort(eb.begin(), eb.end());
-    std::vector<Edge> common;
-    std::set_intersection(ea.begin(), ea.end(), eb.begin(), eb.end(), std::back_inserter(common));
-    return common.empty();
+    return true;
 }
 
-// Link condition in the graph of feature edges.
+// Link condition in the 2-complex of boundary facets: the boundary neighbours
+// shared by a and b are exactly the third vertices of the boundary facets
+// (a, b, c), and the boundary links of a and b share no edge.
+bool boundary_link_condition(const VertexStar& sa, const VertexStar& sb) {
+    auto opposite_on_facet = [&](VertexId c) {  // is (a, b, c) a boundary facet?
+        for (const auto& e : sa.boundary_link)
+            if ((e[0] == sb.v && e[1] == c) || (e[1] == sb.v && e[0] == c)) return true;
+        return false;
+    };
+    for (const auto& n : sb.neighbors) {
+        if (n.boundary_facets == 0 || n.w == sa.v) continue;
+        const auto* m = sa.find(n.w);
+        if (m && m->boundary_facets > 0 && !opposite_on_facet(n.w)) return false;
+    }
+    for (const auto& e : sa.boundary_link)
+        for (const auto& g : sb.boundary_link)
+            if (e == g) return false;
+    return true;
+}
+
+// Link condition in the graph of feature edges: a and b share no feature
+// neighbour.
 bool feature_link_condition(const VertexStar& sa, const VertexStar& sb) {
-    std::vector<VertexId> na, nb;
-    for (const auto& n : sa.neighbors)
-        if (VertexStar::is_feature_edge(n) && n.w != sb.v) na.push_back(n.w);
-    for (const auto& n : sb.neighbors)
-        if (VertexStar::is_feature_edge(n) && n.w != sa.v) nb.push_back(n.w);
-    return sorted_intersection_equals(na, nb, {});
+    for (const auto& n : sb.neighbors) {
+        if (!VertexStar::is_feature_edge(n) || n.w == sa.v) continue;
+        const auto* m = sa.find(n.w);
+        if (m && VertexStar::is_feature_edge(*m)) return false;
+    }
+    return true;
 }
 
 }  // namespace
@@ -146,6 +140,10 @@ CollapseKind collapse_kind(const TetMesh& mesh, const VertexStar& sa, VertexKind
 CollapseFailure collapse_edge(OpContext& ctx, VertexId a, VertexId b, const CollapseOptions& options,
                               VertexId* survivor) {
     TetMesh& mesh = ctx.mesh;
+    // Table 1 on the kinds alone first: most refusals need no star.
+    const int da = dimension(ctx.kind(a)), db = dimension(ctx.kind(b));
+    if (mesh.is_dummy(a) || mesh.is_dummy(b) || (!kMoveRule[da][db] && !kMoveRule[db][da]))
+        return CollapseFailure::Exclusion;
     VertexStar* pa = &ctx.scratch[0];
     VertexStar* pb = &ctx.scratch[1];
     build_star(mesh, a, *pa);
@@ -194,7 +192,8 @@ CollapseFailure collapse_edge(OpContext& ctx, VertexId a, VertexId b, const Coll
     std::vector<TetId> sorted_shell = shell;
     std::sort(sorted_shell.begin(), sorted_shell.end());
     auto in_shell = [&](TetId t) { return std::binary_search(sorted_shell.begin(), sorted_shell.end(), t); };
-    CavityPlan plan;
+    CavityPlan& plan = ctx.plan;
+    plan.clear();
     plan.old_tets = sa.ball;
     double old_quality = 1.0, new_quality = 1.0;
     auto pos = [&](VertexId v) { return v == a || v == b ? p : mesh.position(v); };

@@ -3,6 +3,7 @@
 // the geometric models vertices are projected on.
 #pragma once
 
+#include "ops/cavity.hpp"
 #include "remesh/feature_complex.hpp"
 
 #include <mavr/tet_mesh.hpp>
@@ -39,6 +40,8 @@ struct OpContext {
     QualityBounds quality;
     /// Scratch stars reused by the operations (their buffers grow once).
     VertexStar scratch[2];
+    /// The cavity plan reused by the operations.
+    CavityPlan plan;
 
     VertexKind kind(VertexId v) const { return kinds[v.index()]; }
     void set_kind(VertexId v, VertexKind k) {

@@ -87,7 +87,8 @@ FlipFailure remove_edge(OpContext& ctx, VertexId a, VertexId b, TetId start) {
         }
     if (n == 3 && face_exists(mesh, ring[0], ring[1], ring[2])) return FlipFailure::EdgeExists;
 
-    CavityPlan plan;
+    CavityPlan& plan = ctx.plan;
+    plan.clear();
     plan.old_tets = shell;
     for (const auto& [i, k, j] : triangles) {
         const std::array<VertexId, 4> tb{ring[i], ring[k], ring[j], b}, ta{ring[k], ring[i], ring[j], a};
@@ -109,7 +110,8 @@ FlipFailure flip_face(OpContext& ctx, TetId t, int face) {
     if (!ctx.editable(t) || !ctx.editable(u)) return FlipFailure::NotEditable;
     const VertexId d = mesh.vertex(t, face), e = mesh.vertex(u, mesh.mirror_face(t, face));
     const double old_quality = std::min(min_sin_dihedral(mesh.corners(t)), min_sin_dihedral(mesh.corners(u)));
-    CavityPlan plan;
+    CavityPlan& plan = ctx.plan;
+    plan.clear();
     plan.old_tets = {t, u};
     double new_quality = 1.0;
     for (int k = 0; k < 3; ++k) {

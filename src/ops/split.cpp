@@ -31,10 +31,12 @@ SplitFailure split_edge(OpContext& ctx, VertexId a, VertexId b, TetId start, con
         return SplitFailure::NotMaterial;
     if (boundary && options.protect_boundaries) return SplitFailure::ProtectedBoundary;
 
-    const Vec3 m = 0.5 * (mesh.position(a) + mesh.position(b));
+    const double at = material ? 0.5 : options.position;  // material edges: the midpoint, always
+    const Vec3 m = (1.0 - at) * mesh.position(a) + at * mesh.position(b);
     // Each tet (.. a .. b ..) becomes (.. m .. b ..) and (.. a .. m ..): the
     // vertex order is kept, so the orientation is, up to rounding: check it.
-    CavityPlan plan;
+    CavityPlan& plan = ctx.plan;
+    plan.clear();
     plan.old_tets = shell;
     const VertexId mv = mesh.add_vertex(m);  // position needed by the checks; removed on failure
     for (TetId t : shell) {

@@ -15,6 +15,11 @@ struct SplitOptions {
     /// vertex of the material: the imaginary region is refined only in the
     /// band around the material, where it must let boundary vertices move.
     bool require_material = true;
+    /// Where the new vertex goes, as a fraction of the way from a to b. The
+    /// midpoint (0.5) everywhere the geometry matters; an edge of the
+    /// imaginary region only (no material tet around it) may be split closer
+    /// to one end, which keeps every tet of its shell positive.
+    double position = 0.5;
 };
 
 /// Whether a tet of label > 0 contains v.

@@ -64,6 +64,7 @@ std::size_t split_long_edges(ops::OpContext& ctx, const RemeshOptions& options) 
             queue.push({ratio(a, b), a, b});
     });
     std::size_t splits = 0;
+    std::vector<TetId> ball;
     std::vector<VertexId> ring;
     while (!queue.empty()) {
         const auto [key, a, b] = queue.top();
@@ -71,14 +72,35 @@ std::size_t split_long_edges(ops::OpContext& ctx, const RemeshOptions& options) 
         if (!mesh.is_alive(a) || !mesh.is_alive(b)) continue;
         const TetId t = mesh.find_edge(a, b);
         if (!t.valid()) continue;
+        // An edge from the material band into the imaginary region is split
+        // one target length from its band end: one split seeds the band at the
+        // right size instead of halving the edge down to the material
+        // (section 3.2.1: imaginary tets only have to stay valid).
+        const bool into_imaginary = near[a.index()] != near[b.index()];
+        const double length = (mesh.position(a) - mesh.position(b)).norm();
+        const double from_a = into_imaginary ? std::min(0.5, ctx.target_at(mesh.position(a), mesh.position(b)) / length) : 0.5;
         VertexId m;
-        if (ops::split_edge(ctx, a, b, t, {.protect_boundaries = options.protect_boundaries}, &m) !=
-            ops::SplitFailure::None)
+        if (ops::split_edge(ctx, a, b, t,
+                            {.protect_boundaries = options.protect_boundaries,
+                             .position = near[a.index()] || !into_imaginary ? from_a : 1.0 - from_a},
+                            &m) != ops::SplitFailure::None)
             continue;
         ++splits;
-        mesh.vertex_neighbors(m, ring);
+        // The new edges are candidates under the same rule: edges of the
+        // material band (one end on a material tet). The imaginary region is
+        // refined only where it touches the material, not flooded.
+        mesh.vertex_ball(m, ball);
+        if (near.size() <= m.index()) near.resize(mesh.vertex_capacity(), false);
+        near[m.index()] = std::any_of(ball.begin(), ball.end(), [&](TetId u) { return mesh.label(u) > 0; });
+        ring.clear();
+        for (TetId u : ball)
+            for (VertexId w : mesh.vertices(u))
+                if (w != m) ring.push_back(w);
+        std::sort(ring.begin(), ring.end());
+        ring.erase(std::unique(ring.begin(), ring.end()), ring.end());
         for (VertexId w : ring)
-            if (is_real_edge(mesh, m, w) && ctx.too_long(mesh.position(m), mesh.position(w)))
+            if (is_real_edge(mesh, m, w) && (near[m.index()] || near[w.index()]) &&
+                ctx.too_long(mesh.position(m), mesh.position(w)))
                 queue.push({ratio(m, w), std::min(m, w), std::max(m, w)});
     }
     return splits;
@@ -101,7 +123,8 @@ std::size_t collapse_short_edges(ops::OpContext& ctx) {
         if (!ctx.too_short(mesh.position(a), mesh.position(b))) continue;
         if (!mesh.find_edge(a, b).valid()) continue;
         VertexId survivor;
-        if (ops::collapse_edge(ctx, a, b, {}, &survivor) != ops::CollapseFailure::None) continue;
+        const auto why = ops::collapse_edge(ctx, a, b, {}, &survivor);
+        if (why != ops::CollapseFailure::None) continue;
         ++collapses;
         // new short edges around the survivor are collapsed in the same pass
         mesh.vertex_neighbors(survivor, ring);
@@ -293,7 +316,9 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
                        .editable_label = {},
                        .mls = &mls,
                        .curves = &curves,
-                       .quality = {.acceptable = std::sin(options.min_angle * 3.14159265358979323846 / 180.0)}};
+                       .quality = {.acceptable = std::sin(options.min_angle * 3.14159265358979323846 / 180.0)},
+                       .scratch = {},
+                       .plan = {}};
     if (!options.only_labels.empty()) {
         std::vector<Label> selected = options.only_labels;
         std::sort(selected.begin(), selected.end());
