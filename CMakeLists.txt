@@ -33,6 +33,7 @@ add_subdirectory(src/image)
 add_subdirectory(src/report)
 add_subdirectory(src/ops)
 add_subdirectory(src/remesh)
+add_subdirectory(src/cleanup)
 
 # TetGen (Debian libtet1.5-dev, built with TETLIBRARY): the imaginary layer.
 find_library(TETGEN_LIBRARY tet REQUIRED)
@@ -40,7 +41,7 @@ find_path(TETGEN_INCLUDE_DIR tetgen.h REQUIRED)
 target_include_directories(mavr_lib PRIVATE ${TETGEN_INCLUDE_DIR})
 target_link_libraries(mavr_lib PRIVATE ${TETGEN_LIBRARY})
 
-add_executable(mavr src/cli/main.cpp src/cli/input.cpp)
+add_executable(mavr src/cli/main.cpp src/cli/input.cpp src/cli/cleanup_options.cpp)
 target_link_libraries(mavr PRIVATE mavr_lib CLI11::CLI11)
 target_include_directories(mavr PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_options(mavr PRIVATE -Wall -Wextra -Wpedantic)

@@ -3,6 +3,7 @@
 // Every failure the user can cause (bad file, bad option, impossible request)
 // ends with one line "mavr: error: ..." naming the file, line or value, and a
 // non-zero exit code; outputs are written atomically.
+#include "cli/cleanup_options.hpp"
 #include "cli/input.hpp"
 #include "io/atomic_file.hpp"
 
@@ -26,8 +27,13 @@ struct ReportOutputs {
         app.add_option("--report", json, "Write the quality and topology report as JSON to this file");
         app.add_option("--svg", svg, "Write the dihedral-angle and radius-ratio histograms as an SVG picture");
     }
-    void write(const QualityReport& report, const std::string& title) const {
-        if (!json.empty()) io::write_text_atomically(json, to_json(report).dump(1) + "\n");
+    /// `cleanup`: the clean-up report, written under "cleanup" when not null.
+    void write(const QualityReport& report, const std::string& title, const nlohmann::json& cleanup = nullptr) const {
+        if (!json.empty()) {
+            nlohmann::json j = to_json(report);
+            if (!cleanup.is_null()) j["cleanup"] = cleanup;
+            io::write_text_atomically(json, j.dump(1) + "\n");
+        }
         if (!svg.empty()) io::write_text_atomically(svg, to_svg(report, title));
     }
 };
@@ -63,16 +69,18 @@ struct InfoCommand {
 struct ConvertCommand {
     std::string input, output;
     ImageInputOptions image;
+    CleanupCliOptions cleanup;
 
     void add_to(CLI::App& root) {
         auto* app = root.add_subcommand("convert", "Convert between mesh formats, or mesh a label image (naive 5-tet mesh)");
         app->add_option("input", input, "Tet mesh or label image")->required();
         app->add_option("output", output, "Output mesh (.mesh .meshb .vtu .msh); background tets are kept")->required();
         image.add_to(*app);
+        cleanup.add_to(*app, false);
         app->callback([this] { run(); });
     }
     void run() const {
-        const MeshData mesh = load_input(input, image);
+        const MeshData mesh = load_clean_input(input, image, cleanup, {}, &std::cerr).mesh;
         write_mesh(output, mesh);
         std::cerr << fmt::format("mavr: wrote {} ({} vertices, {} tets)\n", output, mesh.points.size(), mesh.tets.size());
     }
@@ -87,6 +95,7 @@ struct RemeshCommand {
     std::string labels;
     bool keep_imaginary = false, no_layer = false, no_slivers = false, quiet = false;
     ImageInputOptions image;
+    CleanupCliOptions cleanup;
     ReportOutputs outputs;
 
     void add_to(CLI::App& root) {
@@ -120,6 +129,7 @@ struct RemeshCommand {
                       "Do not add the imaginary layer around inputs that do not fill their convex hull");
         app->add_flag("-q,--quiet", quiet, "No progress on stderr");
         image.add_to(*app);
+        cleanup.add_to(*app, true);
         outputs.add_to(*app);
         app->callback([this] { run(); });
     }
@@ -127,7 +137,8 @@ struct RemeshCommand {
     void run() {
         if (size <= 0 && size_rel <= 0) throw Error("remesh: give a target edge length with --size L or --size-rel S");
         mesh_format_from_path(output);  // fail on a bad output name before working
-        const MeshData mesh = load_input(input, image);
+        const CleanInput cleaned = load_clean_input(input, image, cleanup, {size, size_rel}, quiet ? nullptr : &std::cerr);
+        const MeshData& mesh = cleaned.mesh;
         options.target_edge_length = size;
         options.relative_size = size_rel;
         options.projection = projection == "pss"    ? ProjectionMode::Pss
@@ -145,7 +156,7 @@ struct RemeshCommand {
             std::cerr << fmt::format("mavr: wrote {} ({} tets, dihedral [{:.1f}, {:.1f}], {} inverted, {:.2f} s)\n",
                                      output, report.tets, report.dihedral_min, report.dihedral_max,
                                      report.inverted_or_flat, result.summary.seconds);
-        outputs.write(report, output);
+        outputs.write(report, output, cleaned.json());
     }
 };
 
