@@ -236,3 +236,86 @@ TEST(RemeshCli, LabelsOptionLeavesTheOtherMaterialsUntouched) {
     EXPECT_NE(tets_of(a, 2), tets_of(b, 2));
     EXPECT_TRUE(meshcheck("compare " + in.string() + " " + out.string())["topology_preserved"].get<bool>());
 }
+
+// ---- clean-up (issue 6) --------------------------------------------------------
+
+namespace {
+
+/// Remeshes `in` with the clean-up `options`, writes the cleaned input with
+/// `mavr convert` and the same absolute bound (read back from the report), and
+/// referees: the output keeps the cleaned input's topology, no inverted tets.
+void check_cleanup_remesh(const fs::path& in, const std::string& size, const std::string& options,
+                          const std::string& convert_options) {
+    const fs::path dir = temp_dir();
+    const std::string stem = fs::path(in).stem().stem().string();
+    const fs::path out = dir / (stem + "_clean_out.mesh"), cleaned = dir / (stem + "_cleaned.mesh"),
+                   json = dir / (stem + "_clean.json");
+    const CommandResult r = run(kMavr + " remesh " + in.string() + " -o " + out.string() + " " + size + " " + options +
+                                " --report " + json.string());
+    ASSERT_EQ(r.status, 0) << r.out;
+    EXPECT_NE(r.out.find("mavr: clean-up"), std::string::npos) << r.out;  // the summary on stderr (not with -q)
+    const auto report = nlohmann::json::parse(slurp(json));
+    ASSERT_TRUE(report.contains("cleanup"));
+    const auto& cleanup = report["cleanup"];
+    EXPECT_GT(cleanup["components_merged"].get<int>() + static_cast<int>(cleanup["relabelled_voxels"].size()), 0);
+    const std::string bound = cleanup["min_component_volume"].dump();
+    ASSERT_EQ(run(kMavr + " convert " + in.string() + " " + cleaned.string() + " --min-component-volume " + bound +
+                  " " + convert_options)
+                  .status,
+              0);
+    // the report's "after" signature is the cleaned input's, as meshcheck sees it
+    const auto stats = meshcheck("stats " + cleaned.string());
+    ASSERT_TRUE(stats.is_object());
+    EXPECT_EQ(cleanup["signature_after"], stats["signature"]);
+    const auto verdict = meshcheck("compare " + cleaned.string() + " " + out.string());
+    ASSERT_TRUE(verdict.is_object());
+    EXPECT_TRUE(verdict["topology_preserved"].get<bool>()) << verdict["signature_differences"].dump();
+    EXPECT_EQ(verdict["output"]["inverted_or_flat"].get<int>(), 0);
+}
+
+}  // namespace
+
+TEST(CleanupCli, RemeshedMeshKeepsTheCleanedInputsTopology) {
+    REQUIRE_SHARED();
+    check_cleanup_remesh(kShared / "data/meshes/ircad_tets_labled.mesh", "--size-rel 1", "--min-component-size 1",
+                         "");
+}
+
+TEST(CleanupCli, RemeshedImageKeepsTheCleanedImagesTopology) {
+    REQUIRE_SHARED();
+    check_cleanup_remesh(kShared / "data/images/cleaver_spheres_argmax.inr.gz", "--size 2",
+                         "--min-component-size 1 --fix-diagonal-contacts", "--fix-diagonal-contacts");
+}
+
+TEST(CleanupCli, WithoutEffectTheOutputIsTheSameBytes) {
+    REQUIRE_SHARED();
+    const fs::path dir = temp_dir();
+    for (const char* name : {"meshes/cleaver_spheres.mesh", "images/cleaver_spheres_argmax.inr.gz"}) {
+        const std::string in = (kShared / "data" / name).string();
+        const std::string a = (dir / "plain.mesh").string(), b = (dir / "bound0.mesh").string(),
+                          c = (dir / "tiny.mesh").string();
+        ASSERT_EQ(run(kMavr + " convert " + in + " " + a).status, 0);
+        const CommandResult r0 = run(kMavr + " convert " + in + " " + b + " --min-component-volume 0");
+        ASSERT_EQ(r0.status, 0) << r0.out;
+        EXPECT_NE(r0.out.find("signature unchanged"), std::string::npos) << r0.out;
+        ASSERT_EQ(run(kMavr + " convert " + in + " " + c + " --min-component-volume 1e-30").status, 0);
+        EXPECT_EQ(slurp(a), slurp(b)) << name;
+        EXPECT_EQ(slurp(a), slurp(c)) << name;
+    }
+}
+
+TEST(CleanupCli, BadCleanupOptionsAreErrors) {
+    const std::string in = std::string(MAVR_FIXTURES_DIR) + "/../../examples/sphere.mesh";
+    for (const std::string args : {"remesh " + in + " -o x.mesh --size 1 --min-component-volume -1",
+                                   "remesh " + in + " -o x.mesh --size 1 --min-component-size -0.5",
+                                   "remesh " + in + " -o x.mesh --size 1 --fix-diagonal-contacts",
+                                   "convert " + in + " x.mesh --min-component-volume -1"}) {
+        const CommandResult r = run(kMavr + " " + args);
+        EXPECT_NE(r.status, 0) << args;
+        EXPECT_NE(r.out.find("mavr: error:"), std::string::npos) << args << "\n" << r.out;
+    }
+    const CommandResult r = run(kMavr + " remesh " + in + " -o x.mesh --size 1 --min-component-volume -1");
+    EXPECT_NE(r.out.find("-1"), std::string::npos) << r.out;
+    EXPECT_NE(run(kMavr + " convert " + in + " x.mesh --min-component-size 1").status, 0);  // no target in convert
+    EXPECT_FALSE(fs::exists("x.mesh"));
+}
