@@ -8,9 +8,10 @@ For every input it runs
 (V = the absolute bound the remesh used, read back from r.json, so both clean-ups are the same),
 then `meshcheck compare cleaned.mesh out.mesh --target L` and prints one row: minimum dihedral
 angle, tets under 10 and 15 degrees, whether the output keeps the cleaned input's topology, the
-volume the clean-up moved, and per material the volume change of the cleaned input against the
-input (it must not exceed what the clean-up moved into or out of that material) and of the output
-against the cleaned input (the remesher's own drift).
+volume the clean-up moved (merged components and relabelled voxels), and per material the volume
+change of the cleaned input against the input (it must not exceed what the clean-up moved into or
+out of that material) and of the output against the cleaned input (the remesher's own drift); and,
+for comparison, the minimum dihedral angle of the same remesh without the clean-up.
 
   bench/run_cleanup_bench.py --markdown
   bench/run_cleanup_bench.py --meshes ircad_tets_labled.mesh --images '' --json out.json
@@ -84,7 +85,8 @@ def bench_one(args, src, target, extra, workdir):
     fix = ["--fix-diagonal-contacts"] if args.is_image(src) else []
     cmd = ([args.mavr, "remesh", src, "-o", out, "--size", f"{target:.10g}", "--min-component-size",
             f"{args.component_size:g}", "--report", report, "-q"] + fix + extra)
-    row["command"] = " ".join(os.path.relpath(c, REPO) if os.path.isabs(c) else c for c in cmd)
+    row["command"] = " ".join(c.replace(workdir, "$WORK") if c.startswith(workdir)
+                              else os.path.relpath(c, REPO) if os.path.isabs(c) else c for c in cmd)
     run = run_measured(cmd, args.timeout)
     row["seconds"] = run.seconds
     if run.rc != 0:
@@ -125,20 +127,40 @@ def bench_one(args, src, target, extra, workdir):
             row["error"] = failure_text(naive, "mavr convert (naive)")
             return row
     v_in, v_clean, v_out = medit_volumes(reference), medit_volumes(cleaned), medit_volumes(out)
-    moved = {}
+    moved = {}  # volume the clean-up moved into or out of each material
+
+    def move(frm, to, volume):
+        for label in (frm, to):
+            if label > 0:
+                moved[label] = moved.get(label, 0.0) + volume
+
     for c in cleanup["merged"]:
-        moved[c["from"]] = moved.get(c["from"], 0.0) + c["volume"]
-        if c["to"] > 0:
-            moved[c["to"]] = moved.get(c["to"], 0.0) + c["volume"]
+        move(c["from"], c["to"], c["volume"])
+    if args.is_image(src):
+        vx, vy, vz = voxel_spacing(src)
+        for v in cleanup["relabelled_voxels"]:
+            move(v["from"], v["to"], vx * vy * vz)
+        row["moved_volume"] += len(cleanup["relabelled_voxels"]) * vx * vy * vz
     labels = sorted(set(v_in) | set(v_clean) | set(v_out))
     excess = [abs(v_clean.get(l, 0.0) - v_in.get(l, 0.0)) - moved.get(l, 0.0) for l in labels]
     drift = [abs(v_out.get(l, 0.0) - v_clean.get(l, 0.0)) / v_clean[l] for l in labels if v_clean.get(l)]
     row["volume_excess_max"] = max(excess) if excess else 0.0  # <= 0 (rounding): nothing else moved
     row["remesh_drift_max"] = max(drift) if drift else 0.0
+    total = sum(v_clean.values())
+    row["remesh_drift_total"] = sum(abs(v_out.get(l, 0.0) - v_clean.get(l, 0.0)) for l in labels) / total
     row["per_label"] = {str(l): {"input": v_in.get(l, 0.0), "cleaned": v_clean.get(l, 0.0),
                                  "output": v_out.get(l, 0.0), "moved": moved.get(l, 0.0)} for l in labels}
     if o["inverted_or_flat"]:
         row["error"] = f"{o['inverted_or_flat']} inverted or flat tets"
+    if args.baseline:  # the same remesh without the clean-up
+        plain = os.path.join(workdir, f"{stem}_plain.mesh")
+        base = run_measured([args.mavr, "remesh", src, "-o", plain, "--size", f"{target:.10g}", "-q"] + extra,
+                            args.timeout)
+        if base.rc == 0:
+            stats, err = meshcheck(["stats", plain], args.meshcheck, args.check_timeout)
+            if stats:
+                row["plain_dihedral_min"] = stats["dihedral_min"]
+                row["plain_below_10"] = stats["tets_min_dihedral_below"]["10"]
     return row
 
 
@@ -148,7 +170,9 @@ COLUMNS = [("input", "input", "{}"), ("target_text", "target", "{}"), ("bound", 
            ("dihedral_min", "min dih", "{:.2f}"), ("below_10", "tets<10deg", "{}"),
            ("below_15", "tets<15deg", "{}"), ("topology_preserved", "topology (cleaned = out)", "{}"),
            ("volume_excess_max", "max(abs dV clean) - moved", "{:.2g}"),
-           ("remesh_drift_max", "max remesh dV/V", "{:.2%}"), ("seconds", "seconds", "{:.1f}"),
+           ("remesh_drift_total", "remesh sum abs dV / V", "{:.2%}"),
+           ("plain_dihedral_min", "min dih w/o clean-up", "{:.2f}"),
+           ("plain_below_10", "tets<10deg w/o clean-up", "{}"), ("seconds", "seconds", "{:.1f}"),
            ("error", "error", "{}")]
 
 
@@ -174,6 +198,8 @@ def main(argv):
     p.add_argument("--image-target", type=float, default=2.0, help="voxels (default 2)")
     p.add_argument("--component-size", type=float, default=1.0,
                    help="components below this x target^3 are removed (default 1)")
+    p.add_argument("--no-baseline", dest="baseline", action="store_false",
+                   help="skip the remesh without clean-up (the comparison columns)")
     p.add_argument("--timeout", type=float, default=1800.0)
     p.add_argument("--check-timeout", type=float, default=1800.0)
     p.add_argument("--workdir", default=None)
