@@ -185,6 +185,23 @@ TEST(CleanupImage, SingleVoxelIslandMergedByMostSharedFaces) {
     EXPECT_EQ(image.values, std::vector<Label>(27, 1));
 }
 
+TEST(CleanupImage, SharedAreaIsPhysicalWithAnisotropicVoxels) {
+    // 3x3x1: columns x = 0 and x = 2 of label 1, (1,0) and (1,2) of label 3,
+    // the centre an island of label 2: two faces with 1 (normal x), two with 3 (normal y).
+    const std::vector<Label> values{1, 3, 1, 1, 2, 1, 1, 3, 1};
+    for (const auto& [spacing, expected] : {std::pair{Vec3(1, 2, 1), Label{1}}, std::pair{Vec3(2, 1, 1), Label{3}}}) {
+        LabelImage image = image_of({3, 3, 1}, values);
+        image.spacing = spacing;
+        const CleanupReport r = clean_label_image(image, {.min_component_volume = 2.5});
+        ASSERT_FALSE(r.merged.empty());
+        EXPECT_EQ(r.merged[0].from, 2);
+        EXPECT_EQ(r.merged[0].to, expected) << "spacing " << spacing.transpose();
+        EXPECT_DOUBLE_EQ(r.merged[0].interface_area, 4.0);
+        EXPECT_DOUBLE_EQ(r.merged[0].boundary_area, 6.0);
+        EXPECT_EQ(image.values[4], expected);
+    }
+}
+
 TEST(CleanupImage, EdgeContactIn2x2x2IsConnected) {
     // z = 0: label 1 at (0,0) and (1,1), label 2 at (1,0) and (0,1); z = 1: all 2.
     // Both labels have an edge contact on the z edge of layer 0; label 1 (fewer
