@@ -29,9 +29,13 @@ struct RemeshOptions {
     int iterations = 5;               ///< split/collapse/flip/smooth iterations
     int cycles = 3;                   ///< extra flip+smooth cycles
     /// Quality bound (degrees): collapses and moves may lower the local minimum
-    /// dihedral angle only while it stays above it, and sliver removal treats
-    /// every tet below it.
-    double min_angle = 20.0;
+    /// dihedral angle only while it stays above it.
+    double min_angle = 25.0;
+    /// Sliver removal works on every tet whose minimum dihedral angle is below
+    /// this (degrees). It only ever improves tets, so it can aim above
+    /// min_angle: measured on the shared inputs, 30 lifts the minimum by
+    /// 1-9 degrees for a few tenths of a second.
+    double sliver_angle = 30.0;
     bool sliver_removal = true;
     ProjectionMode projection = ProjectionMode::Auto;
     bool protect_boundaries = false;  ///< interfaces frozen, only volumes remeshed

@@ -114,8 +114,11 @@ struct RemeshCommand {
         app->add_option("--cycles", options.cycles, "Flip+smooth cycles after the iterations (default 3)")
             ->check(CLI::NonNegativeNumber);
         app->add_option("--min-angle", options.min_angle,
-"Quality bound in degrees (default 20): collapses and moves may lower the local minimum dihedral "
-                        "angle only while it stays above it; sliver removal treats every tet below it")
+"Quality bound in degrees (default 25): collapses and moves may lower the local minimum dihedral "
+                        "angle only while it stays above it")
+            ->check(CLI::Range(0.0, 70.0));
+        app->add_option("--sliver-angle", options.sliver_angle,
+                        "Sliver removal improves every tet whose minimum dihedral angle is below this (degrees, default 30)")
             ->check(CLI::Range(0.0, 70.0));
         app->add_flag("--no-sliver-removal", no_slivers, "Skip the final sliver removal");
         app->add_option("--projection", projection,

@@ -137,6 +137,74 @@ CollapseKind collapse_kind(const TetMesh& mesh, const VertexStar& sa, VertexKind
     return CollapseKind::Impossible;
 }
 
+namespace {
+
+// One placement of a collapse: `moving` disappears into `staying`, which ends
+// at p; with `both_move` (a midpoint) the other tets of ball(staying) see the
+// new position too. Checks tests 1 and 2 and the quality bound, and fills the
+// cavity plan. `shell` is sorted. Quality compares the worst tet of
+// ball(moving) + ball(staying) before and after.
+CollapseFailure check_placement(OpContext& ctx, const VertexStar& moving, const VertexStar& staying,
+                                const std::vector<TetId>& shell, const Vec3& p, bool both_move,
+                                const CollapseOptions& options) {
+    TetMesh& mesh = ctx.mesh;
+    const VertexId a = moving.v, b = staying.v;
+    for (TetId t : moving.ball)
+        if (!ctx.editable(t)) return CollapseFailure::NotEditable;
+    if (both_move)
+        for (TetId t : staying.ball)
+            if (!ctx.editable(t)) return CollapseFailure::NotEditable;
+
+    // Test 2: new edges from p to the one-rings no longer than 4/3 l.
+    const bool near_material = moving.labels.back() > 0 || staying.labels.back() > 0;  // labels are sorted
+    if (options.check_edge_length && near_material) {
+        auto too_long_ring = [&](const VertexStar& s, VertexId other) {
+            for (const auto& n : s.neighbors)
+                if (n.w != other && !mesh.is_dummy(n.w) && ctx.too_long(p, mesh.position(n.w))) return true;
+            return false;
+        };
+        if (too_long_ring(moving, b) || (both_move && too_long_ring(staying, a))) return CollapseFailure::EdgeTooLong;
+    }
+
+    // Geometry: tets of ball(a) outside the shell get a -> b at p; with a
+    // midpoint collapse, the tets of ball(b) outside the shell move too.
+    auto in_shell = [&](TetId t) { return std::binary_search(shell.begin(), shell.end(), t); };
+    CavityPlan& plan = ctx.plan;
+    plan.clear();
+    plan.old_tets = moving.ball;
+    double old_quality = 1.0, new_quality = 1.0;
+    auto pos = [&](VertexId v) { return v == a || v == b ? p : mesh.position(v); };
+    for (TetId t : moving.ball) {
+        if (ctx.is_material(t)) old_quality = std::min(old_quality, min_sin_dihedral(mesh.corners(t)));
+        if (in_shell(t)) continue;
+        auto v = mesh.vertices(t);
+        v[mesh.local_index(t, a)] = b;
+        plan.new_tets.push_back({v, mesh.label(t)});
+    }
+    auto check_tet = [&](const std::array<VertexId, 4>& v, Label label) {
+        const Vec3 q0 = pos(v[0]), q1 = pos(v[1]), q2 = pos(v[2]), q3 = pos(v[3]);
+        if (orient3d(q0, q1, q2, q3) <= 0) return false;
+        if (label > 0) new_quality = std::min(new_quality, min_sin_dihedral(q0, q1, q2, q3));
+        return true;
+    };
+    for (const auto& nt : plan.new_tets)
+        if (nt.label >= 0 && !check_tet(nt.v, nt.label)) return CollapseFailure::InvertedTet;
+    for (TetId t : staying.ball) {
+        if (mesh.is_dummy(t) || in_shell(t)) continue;
+        if (ctx.is_material(t)) old_quality = std::min(old_quality, min_sin_dihedral(mesh.corners(t)));
+        if (both_move) {
+            if (!check_tet(mesh.vertices(t), mesh.label(t))) return CollapseFailure::InvertedTet;
+        } else if (ctx.is_material(t)) {  // unchanged, and part of the region compared
+            new_quality = std::min(new_quality, min_sin_dihedral(mesh.corners(t)));
+        }
+    }
+    if (new_quality < old_quality && new_quality < ctx.quality.acceptable) return CollapseFailure::QualityLoss;
+    if (!plan_cavity(mesh, plan)) return CollapseFailure::NotManifold;
+    return CollapseFailure::None;
+}
+
+}  // namespace
+
 CollapseFailure collapse_edge(OpContext& ctx, VertexId a, VertexId b, const CollapseOptions& options,
                               VertexId* survivor) {
     TetMesh& mesh = ctx.mesh;
@@ -157,26 +225,9 @@ CollapseFailure collapse_edge(OpContext& ctx, VertexId a, VertexId b, const Coll
     }
     const VertexStar& sa = *pa;
     const VertexStar& sb = *pb;
-    const bool midpoint = kind == CollapseKind::Midpoint;
-    for (TetId t : sa.ball)
-        if (!ctx.editable(t)) return CollapseFailure::NotEditable;
-    if (midpoint)
-        for (TetId t : sb.ball)
-            if (!ctx.editable(t)) return CollapseFailure::NotEditable;
-    const Vec3 p = midpoint ? 0.5 * (mesh.position(a) + mesh.position(b)) : mesh.position(b);
 
-    // Test 2: new edges from p to the one-rings no longer than 4/3 l.
-    const bool near_material = sa.labels.back() > 0 || sb.labels.back() > 0;  // labels are sorted
-    if (options.check_edge_length && near_material) {
-        auto too_long_ring = [&](const VertexStar& s, VertexId other) {
-            for (const auto& n : s.neighbors)
-                if (n.w != other && !mesh.is_dummy(n.w) && ctx.too_long(p, mesh.position(n.w))) return true;
-            return false;
-        };
-        if (too_long_ring(sa, b) || (midpoint && too_long_ring(sb, a))) return CollapseFailure::EdgeTooLong;
-    }
-
-    // Topology: link conditions in the complex, the boundary and the features.
+    // Topology: link conditions in the complex, the boundary and the features
+    // (symmetric in a and b, so shared by every placement).
     std::vector<TetId> shell;
     std::vector<VertexId> ring;
     TetId start;
@@ -186,46 +237,30 @@ CollapseFailure collapse_edge(OpContext& ctx, VertexId a, VertexId b, const Coll
     if (!link_condition(mesh, sa, sb, ring)) return CollapseFailure::LinkCondition;
     if (ctx.kind(a) != VertexKind::Volume && !boundary_link_condition(sa, sb)) return CollapseFailure::BoundaryLink;
     if (ctx.kind(a) == VertexKind::Feature && !feature_link_condition(sa, sb)) return CollapseFailure::FeatureLink;
+    std::sort(shell.begin(), shell.end());
 
-    // Geometry: tets of ball(a) outside the shell get a -> b at p; with a
-    // midpoint collapse, the tets of ball(b) outside the shell move too.
-    std::vector<TetId> sorted_shell = shell;
-    std::sort(sorted_shell.begin(), sorted_shell.end());
-    auto in_shell = [&](TetId t) { return std::binary_search(sorted_shell.begin(), sorted_shell.end(), t); };
-    CavityPlan& plan = ctx.plan;
-    plan.clear();
-    plan.old_tets = sa.ball;
-    double old_quality = 1.0, new_quality = 1.0;
-    auto pos = [&](VertexId v) { return v == a || v == b ? p : mesh.position(v); };
-    for (TetId t : sa.ball) {
-        if (ctx.is_material(t)) old_quality = std::min(old_quality, min_sin_dihedral(mesh.corners(t)));
-        if (in_shell(t)) continue;
-        auto v = mesh.vertices(t);
-        v[mesh.local_index(t, a)] = b;
-        plan.new_tets.push_back({v, mesh.label(t)});
-    }
-    auto check_tet = [&](const std::array<VertexId, 4>& v, Label label) {
-        const Vec3 q0 = pos(v[0]), q1 = pos(v[1]), q2 = pos(v[2]), q3 = pos(v[3]);
-        if (orient3d(q0, q1, q2, q3) <= 0) return false;
-        if (label > 0) new_quality = std::min(new_quality, min_sin_dihedral(q0, q1, q2, q3));
-        return true;
-    };
-    for (const auto& nt : plan.new_tets)
-        if (nt.label >= 0 && !check_tet(nt.v, nt.label)) return CollapseFailure::InvertedTet;
-    if (midpoint)
-        for (TetId t : sb.ball) {
-            if (mesh.is_dummy(t) || in_shell(t)) continue;
-            if (ctx.is_material(t)) old_quality = std::min(old_quality, min_sin_dihedral(mesh.corners(t)));
-            if (!check_tet(mesh.vertices(t), mesh.label(t))) return CollapseFailure::InvertedTet;
+    // Placements. Inclusion: onto the lower-dimensional vertex. Similarity:
+    // the midpoint (Table 1), and when the midpoint fails its geometric tests,
+    // either end point: both are similarity collapses too (same kind, same
+    // labels), and trying them removes many short edges the midpoint cannot.
+    struct Placement { const VertexStar* moving; const VertexStar* staying; bool midpoint; };
+    std::array<Placement, 3> placements{{{&sa, &sb, kind == CollapseKind::Midpoint}, {&sa, &sb, false}, {&sb, &sa, false}}};
+    const int count = kind == CollapseKind::Midpoint ? 3 : 1;
+    CollapseFailure first_failure = CollapseFailure::None;
+    for (int k = 0; k < count; ++k) {
+        const auto& [moving, staying, midpoint] = placements[k];
+        const Vec3 p = midpoint ? Vec3(0.5 * (mesh.position(a) + mesh.position(b))) : mesh.position(staying->v);
+        const CollapseFailure f = check_placement(ctx, *moving, *staying, shell, p, midpoint, options);
+        if (f == CollapseFailure::None) {
+            apply_cavity(mesh, ctx.plan);
+            mesh.remove_vertex(moving->v);
+            mesh.set_position(staying->v, p);
+            if (survivor) *survivor = staying->v;
+            return CollapseFailure::None;
         }
-    if (new_quality < old_quality && new_quality < ctx.quality.acceptable) return CollapseFailure::QualityLoss;
-    if (!plan_cavity(mesh, plan)) return CollapseFailure::NotManifold;
-
-    apply_cavity(mesh, plan);
-    mesh.remove_vertex(a);
-    mesh.set_position(b, p);
-    if (survivor) *survivor = b;
-    return CollapseFailure::None;
+        if (k == 0) first_failure = f;
+    }
+    return first_failure;
 }
 
 }  // namespace mavr::ops

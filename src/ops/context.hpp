@@ -22,7 +22,7 @@ namespace mavr::ops {
 struct QualityBounds {
     /// A collapse or smoothing move that lowers the local minimum quality is
     /// still accepted while the result stays above this; the driver sets it
-    /// to sin(--min-angle) (default 20 degrees).
+    /// to sin(--min-angle) (default 25 degrees).
     double acceptable = 0.342;
     /// A flip must improve the local minimum by at least this much.
     double flip_gain = 1e-3;

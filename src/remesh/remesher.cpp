@@ -123,8 +123,7 @@ std::size_t collapse_short_edges(ops::OpContext& ctx) {
         if (!ctx.too_short(mesh.position(a), mesh.position(b))) continue;
         if (!mesh.find_edge(a, b).valid()) continue;
         VertexId survivor;
-        const auto why = ops::collapse_edge(ctx, a, b, {}, &survivor);
-        if (why != ops::CollapseFailure::None) continue;
+        if (ops::collapse_edge(ctx, a, b, {}, &survivor) != ops::CollapseFailure::None) continue;
         ++collapses;
         // new short edges around the survivor are collapsed in the same pass
         mesh.vertex_neighbors(survivor, ring);
@@ -352,7 +351,7 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
     }
     if (options.sliver_removal) {
         const auto start = Clock::now();
-        const SliverStats s = remove_slivers(ctx, options.min_angle);
+        const SliverStats s = remove_slivers(ctx, std::max(options.sliver_angle, options.min_angle));
         record("slivers", s.rounds, 0, s.collapses, s.flips, s.moves, start);
     }
 
