@@ -9,6 +9,7 @@
 #include "geometry/feature_curves.hpp"
 #include "geometry/mls.hpp"
 #include "geometry/tet_shape.hpp"
+#include "ops/boundary_flip.hpp"
 #include "ops/collapse.hpp"
 #include "ops/flip.hpp"
 #include "ops/smooth.hpp"
@@ -137,13 +138,23 @@ std::size_t collapse_short_edges(ops::OpContext& ctx) {
 // ---- flip ------------------------------------------------------------------
 /// Flips around every tet whose quality is below `threshold` (sine of the
 /// minimum dihedral angle): edge removal of its edges, then 2-3 face flips.
-std::size_t flip_pass(ops::OpContext& ctx, double threshold) {
+std::size_t flip_pass(ops::OpContext& ctx, double threshold, const RemeshOptions& options) {
     TetMesh& mesh = ctx.mesh;
+    std::size_t flips = 0;
+    // Interface edges first: valence-improving flips (section 4.4).
+    if (!options.protect_boundaries) {
+        std::vector<TetMesh::EdgeRef> edges;
+        mesh.collect_edges(edges);
+        for (const auto& e : edges) {
+            if (ctx.kind(e.a) != VertexKind::Surface || ctx.kind(e.b) != VertexKind::Surface) continue;
+            const TetId t = mesh.find_edge(e.a, e.b);
+            if (t.valid() && ops::flip_boundary_edge(ctx, e.a, e.b, t) == ops::BoundaryFlipFailure::None) ++flips;
+        }
+    }
     std::vector<TetId> bad;
     mesh.for_each_tet([&](TetId t) {
         if (ctx.is_material(t) && min_sin_dihedral(mesh.corners(t)) < threshold) bad.push_back(t);
     });
-    std::size_t flips = 0;
     for (TetId t : bad) {
         if (!mesh.is_alive(t) || mesh.is_dummy(t)) continue;
         if (min_sin_dihedral(mesh.corners(t)) >= threshold) continue;
@@ -339,13 +350,13 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
         const auto start = Clock::now();
         const std::size_t splits = split_long_edges(ctx, options);
         const std::size_t collapses = collapse_short_edges(ctx);
-        const std::size_t flips = flip_pass(ctx, kFlipThreshold);
+        const std::size_t flips = flip_pass(ctx, kFlipThreshold, options);
         const std::size_t moves = smooth_pass(ctx);
         record("iteration", it, splits, collapses, flips, moves, start);
     }
     for (int c = 1; c <= options.cycles; ++c) {
         const auto start = Clock::now();
-        const std::size_t flips = flip_pass(ctx, kFlipThreshold);
+        const std::size_t flips = flip_pass(ctx, kFlipThreshold, options);
         const std::size_t moves = smooth_pass(ctx);
         record("cycle", c, 0, 0, flips, moves, start);
     }

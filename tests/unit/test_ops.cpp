@@ -1,6 +1,7 @@
 // Unit tests of the local operations on small hand-made configurations: after
 // every operation the whole mesh is validated (adjacency, conformity, exact
 // orientation) and its topological signature compared with the one before.
+#include "ops/boundary_flip.hpp"
 #include "ops/collapse.hpp"
 #include "ops/flip.hpp"
 #include "ops/smooth.hpp"
@@ -14,6 +15,7 @@
 
 #include <gtest/gtest.h>
 
+#include <map>
 #include <random>
 
 using namespace mavr;
@@ -282,6 +284,102 @@ TEST(Flip, FaceFlipTwoToThree) {
     f.expect_valid_and_same_topology();
     EXPECT_EQ(f.material_tets(), 3u);
     EXPECT_TRUE(f.mesh.find_edge(VertexId(3u), VertexId(4u)).valid());
+}
+
+// ---- boundary edge flips ----------------------------------------------------
+
+namespace {
+
+/// Sum over the interior vertices of the plane z = 2 of (valence - 6)^2,
+/// counting interface edges (both ends on the plane, strictly inside).
+int interface_valence_deviation(const TetMesh& mesh) {
+    std::map<VertexId, int> valence;
+    auto on_plane = [&](VertexId v) {
+        const Vec3& p = mesh.position(v);
+        return !mesh.is_dummy(v) && std::abs(p.z() - 2) < 1e-9 && p.x() > 0 && p.x() < 4 && p.y() > 0 && p.y() < 4;
+    };
+    mesh.for_each_edge([&](TetId, VertexId a, VertexId b) {
+        const Vec3 &p = mesh.position(a), &q = mesh.position(b);
+        if (mesh.is_dummy(a) || mesh.is_dummy(b) || std::abs(p.z() - 2) > 1e-9 || std::abs(q.z() - 2) > 1e-9) return;
+        if (on_plane(a)) ++valence[a];
+        if (on_plane(b)) ++valence[b];
+    });
+    int deviation = 0;
+    for (const auto& [v, k] : valence) deviation += (k - 6) * (k - 6);
+    return deviation;
+}
+
+}  // namespace
+
+TEST(BoundaryFlip, FlatInterfaceGetsCloserToValenceSix) {
+    // Interface z = 2 between labels 1 and 2: the alternating 5-tet pattern
+    // gives its vertices valences 4 and 8; flips must bring them towards 6.
+    Fixture f(cube_grid(4, [](int, int, int k) { return k < 2 ? 1 : 2; }));
+    const int before = interface_valence_deviation(f.mesh);
+    std::vector<TetMesh::EdgeRef> edges;
+    f.mesh.collect_edges(edges);
+    int flips = 0;
+    for (const auto& e : edges) {
+        const TetId t = f.mesh.find_edge(e.a, e.b);
+        if (!t.valid()) continue;
+        if (ops::flip_boundary_edge(f.ctx, e.a, e.b, t) != ops::BoundaryFlipFailure::None) continue;
+        ++flips;
+        f.expect_valid_and_same_topology();
+        // the interface stays the plane z = 2: no flip leaves it
+        f.mesh.for_each_face([&](TetId u, int i) {
+            const TetId w = f.mesh.neighbor(u, i);
+            if (f.mesh.is_dummy(u) || f.mesh.is_dummy(w) || f.mesh.label(u) == f.mesh.label(w)) return;
+            for (int k = 0; k < 3; ++k)
+                EXPECT_NEAR(f.mesh.position(f.mesh.vertex(u, kTetFace[i][k])).z(), 2.0, 1e-12);
+        });
+    }
+    EXPECT_GT(flips, 0);
+    EXPECT_LT(interface_valence_deviation(f.mesh), before);
+}
+
+TEST(BoundaryFlip, RefusedAcrossCreasesFeaturesAndVolumeEdges) {
+    // One material in a box (the outside is the other side): the box's edges
+    // are creases; with a second material, its rim is a 1-junction.
+    Fixture f(cube_grid(4, [](int i, int, int) { return i < 2 ? 1 : 2; }));
+    std::vector<std::pair<Vec3, Vec3>> crease_edges;
+    auto on_box_edge = [](const Vec3& p) {
+        int extreme = 0;
+        for (int k = 0; k < 3; ++k) extreme += p[k] == 0 || p[k] == 4;
+        return extreme >= 2;
+    };
+    f.mesh.for_each_edge([&](TetId, VertexId a, VertexId b) {
+        if (f.mesh.is_dummy(a) || f.mesh.is_dummy(b)) return;
+        const Vec3 &p = f.mesh.position(a), &q = f.mesh.position(b);
+        const int same = (p.x() == q.x()) + (p.y() == q.y()) + (p.z() == q.z());
+        if (on_box_edge(p) && on_box_edge(q) && same == 2) crease_edges.push_back({p, q});
+    });
+    ASSERT_FALSE(crease_edges.empty());
+    // a volume edge and a 1-junction edge are never flipped
+    const VertexId inner_a = vertex_at(f.mesh, Vec3(1, 1, 1)), inner_b = vertex_at(f.mesh, Vec3(1, 1, 2));
+    ASSERT_TRUE(f.mesh.find_edge(inner_a, inner_b).valid());
+    EXPECT_EQ(ops::flip_boundary_edge(f.ctx, inner_a, inner_b, f.mesh.find_edge(inner_a, inner_b)),
+              ops::BoundaryFlipFailure::NotSurfaceEdge);
+    const VertexId rim_a = vertex_at(f.mesh, Vec3(2, 0, 1)), rim_b = vertex_at(f.mesh, Vec3(2, 0, 2));
+    ASSERT_TRUE(f.mesh.find_edge(rim_a, rim_b).valid());
+    EXPECT_EQ(ops::flip_boundary_edge(f.ctx, rim_a, rim_b, f.mesh.find_edge(rim_a, rim_b)),
+              ops::BoundaryFlipFailure::NotSurfaceEdge);
+    // a crease edge of the box (both ends surface vertices of label 1)
+    const VertexId crease_a = vertex_at(f.mesh, Vec3(0, 0, 1)), crease_b = vertex_at(f.mesh, Vec3(0, 0, 2));
+    ASSERT_EQ(f.ctx.kind(crease_a), VertexKind::Surface);
+    ASSERT_EQ(f.ctx.kind(crease_b), VertexKind::Surface);
+    EXPECT_EQ(ops::flip_boundary_edge(f.ctx, crease_a, crease_b, f.mesh.find_edge(crease_a, crease_b)),
+              ops::BoundaryFlipFailure::Crease);
+    // every other edge may be tried: the box's crease edges all survive
+    std::vector<TetMesh::EdgeRef> edges;
+    f.mesh.collect_edges(edges);
+    for (const auto& e : edges) {
+        const TetId t = f.mesh.find_edge(e.a, e.b);
+        if (t.valid() && ops::flip_boundary_edge(f.ctx, e.a, e.b, t) == ops::BoundaryFlipFailure::None)
+            f.expect_valid_and_same_topology();
+    }
+    for (const auto& [p, q] : crease_edges)
+        EXPECT_TRUE(f.mesh.find_edge(vertex_at(f.mesh, p), vertex_at(f.mesh, q)).valid())
+            << p.transpose() << " - " << q.transpose();
 }
 
 // ---- smoothing -------------------------------------------------------------

@@ -1,0 +1,45 @@
+// Boundary edge flip (Faraj et al. 2016, section 4.4): an edge (a, b) of a
+// 2-junction, with boundary facets (a, b, c) and (a, b, d), is replaced by
+// (c, d) when that brings the surface valences of a, b, c, d closer to the
+// regular 6 (as in surface remeshing, Botsch & Kobbelt 2004), never across a
+// feature edge and never across a crease of the interface.
+//
+// In the tet mesh the flip is two constrained edge removals: the tets of each
+// side of the interface around (a, b) form a polygon c ... d closed by the new
+// edge (c, d); each side is re-triangulated over its own polygon by the same
+// Klincsek programme as the volume edge removal (ops/flip.hpp), so the new
+// interface facets (a, c, d) and (b, d, c) are shared by the two sides. The
+// interface stays a disk around every vertex and keeps its labels, so the
+// topology of every material and interface is unchanged; the flip is checked
+// fully (new edges unused, every new tet positive, the cavity closed, the
+// material quality kept acceptable) before anything changes.
+#pragma once
+
+#include "ops/flip.hpp"
+
+namespace mavr::ops {
+
+enum class BoundaryFlipFailure {
+    None,
+    NotSurfaceEdge,  ///< not an edge of one 2-junction between surface vertices
+    NotEditable,
+    NoValenceGain,   ///< the valences would not get closer to 6
+    Crease,          ///< the two boundary facets are not nearly coplanar
+    EdgeExists,      ///< (c, d) or an inner chord already exists
+    InvertedTet,
+    QualityLoss,
+    NotManifold,
+};
+
+struct BoundaryFlipOptions {
+    /// Largest angle between the normals of the two boundary facets (degrees):
+    /// the flip must not cut across a crease of the interface.
+    double max_normal_angle = 10.0;
+};
+
+/// Flips boundary edge (a, b) (found in `start`) when that improves the
+/// valences of the interface.
+BoundaryFlipFailure flip_boundary_edge(OpContext& ctx, VertexId a, VertexId b, TetId start,
+                                       const BoundaryFlipOptions& options = {});
+
+}  // namespace mavr::ops
