@@ -4,6 +4,7 @@
 // corner; then flip+smooth cycles and sliver removal.
 #pragma once
 
+#include <mavr/features.hpp>
 #include <mavr/mesh_data.hpp>
 
 #include <functional>
@@ -38,6 +39,10 @@ struct RemeshOptions {
     std::vector<Label> only_labels;   ///< remesh only these materials (empty: all)
     bool imaginary_layer = true;      ///< add the imaginary layer when the input lacks one
     std::ostream* progress = nullptr; ///< progress lines (phase, iteration, counts)
+    /// Boundary creases and user features (issue 5). When active, the output
+    /// also holds the preserved feature edges (MeshData::edges, one reference
+    /// per polyline) and corners.
+    FeatureOptions features;
 };
 
 struct RemeshPhaseStats {
@@ -55,12 +60,14 @@ struct RemeshSummary {
     double target_edge_length = 0.0;  ///< the uniform target actually used
     std::string imaginary_layer;  ///< what happened to the imaginary layer
     std::string projection;       ///< which MLS projection was used
+    std::string features;         ///< what the feature pre-process did (empty: none)
     double seconds = 0.0;
 };
 
 struct RemeshResult {
     MeshData mesh;                ///< material tets (+ background when asked)
     RemeshSummary summary;
+    FeatureSet input_features;    ///< the input's feature polylines (detected creases + user curves)
 };
 
 struct RemeshOutputOptions {

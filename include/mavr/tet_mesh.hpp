@@ -6,7 +6,7 @@
 //   vertices(t)   4 x uint32   the tet's vertices, positively oriented
 //   adjacency(t)  4 x uint32   (neighbour << 2 | face in neighbour) across the
 //                              face opposite vertex i ("opposite-vertex" rule)
-//   label(t)      int32        material; 0 = background (imaginary), < 0 = dummy
+//   label(t)      int32        material (> 0); 0 or < -1 = imaginary (see types.hpp), -1 = dummy
 //   position(v)   3 x double
 //   incident(v)   uint32       one tet containing v
 //
@@ -67,7 +67,10 @@ struct ValidateOptions {
 };
 
 struct ExportOptions {
-    bool keep_background = false;  ///< write label-0 (imaginary) tets too
+    bool keep_background = false;  ///< write imaginary tets too (always as label 0)
+    /// When set, receives for every mesh vertex its index in the output
+    /// (UINT32_MAX where the vertex is not exported).
+    std::vector<std::uint32_t>* vertex_map = nullptr;
 };
 
 class TetMesh {
@@ -95,7 +98,7 @@ public:
     bool is_dummy(VertexId v) const { return v == dummy_; }
     bool is_alive(VertexId v) const { return incident_[v.index()].valid(); }
     bool is_alive(TetId t) const { return tet_vertices_[t.index()][0].valid(); }
-    bool is_dummy(TetId t) const { return labels_[t.index()] < 0; }
+    bool is_dummy(TetId t) const { return is_dummy_label(labels_[t.index()]); }
 
     const Vec3& position(VertexId v) const { return positions_[v.index()]; }
     void set_position(VertexId v, const Vec3& p) { positions_[v.index()] = p; }

@@ -6,6 +6,7 @@
 #include "cli/input.hpp"
 #include "io/atomic_file.hpp"
 
+#include <mavr/features.hpp>
 #include <mavr/io.hpp>
 #include <mavr/quality.hpp>
 #include <mavr/remesh.hpp>
@@ -86,6 +87,8 @@ struct RemeshCommand {
     std::string projection = "auto";
     std::string labels;
     bool keep_imaginary = false, no_layer = false, no_slivers = false, quiet = false;
+    std::string features = "none", feature_curves, write_features;
+    bool no_open_creases = false;
     ImageInputOptions image;
     ReportOutputs outputs;
 
@@ -119,6 +122,33 @@ struct RemeshCommand {
         app->add_flag("--no-imaginary-layer", no_layer,
                       "Do not add the imaginary layer around inputs that do not fill their convex hull");
         app->add_flag("-q,--quiet", quiet, "No progress on stderr");
+        // features (issue 5)
+        app->add_option("--features", features,
+                        "Sharp creases of the outer boundary to preserve: none (default), angle (dihedral threshold), "
+                        "vsa (Variational Shape Approximation regions)")
+            ->check(CLI::IsMember({"none", "angle", "vsa"}));
+        app->add_option("--feature-angle", options.features.angle,
+                        "Crease angle in degrees between adjacent boundary facet normals (default 40); with vsa, "
+                        "regions whose common border is smoother are merged (0: keep every proxy)")
+            ->check(CLI::Range(0.0, 180.0));
+        app->add_option("--vsa-proxies", options.features.vsa_proxies, "VSA: number of proxies (default: error bound)")
+            ->check(CLI::PositiveNumber);
+        app->add_option("--vsa-error", options.features.vsa_error,
+                        "VSA: L2,1 error per unit area at which proxy insertion stops (default 0.02)")
+            ->check(CLI::PositiveNumber);
+        app->add_flag("--no-open-creases", no_open_creases,
+                      "angle: drop crease edges that do not separate two regions (default: kept as polylines)");
+        app->add_option("--feature-curves", feature_curves,
+                        "User feature polylines and corners to preserve: a Medit file (Edges, Corners, "
+                        "RequiredVertices) or the polyline text format (see README)");
+        app->add_flag("--use-input-features", options.features.use_input_features,
+                      "Preserve the input's own Medit Edges/Ridges/Corners/RequiredVertices (Gmsh/VTK lines and "
+                      "vertices) as feature polylines and corners");
+        app->add_flag("--freeze-feature-vertices", options.features.freeze_vertices,
+                      "Keep the input feature vertices (user polylines, detected creases) exactly: they become corners");
+        app->add_option("--write-features", write_features,
+                        "Write the input's feature polylines (detected creases and user curves) to this file "
+                        "(polyline text format, or Medit for .mesh)");
         image.add_to(*app);
         outputs.add_to(*app);
         app->callback([this] { run(); });
@@ -138,7 +168,15 @@ struct RemeshCommand {
         options.imaginary_layer = !no_layer;
         options.sliver_removal = !no_slivers;
         if (!quiet) options.progress = &std::cerr;
+        options.features.detection = features == "angle" ? FeatureDetection::Angle
+                                     : features == "vsa" ? FeatureDetection::Vsa
+                                                         : FeatureDetection::None;
+        options.features.keep_open_creases = !no_open_creases;
+        if (!feature_curves.empty()) options.features.curves = read_feature_file(feature_curves);
+        if (!write_features.empty() && !options.features.active())
+            throw Error("--write-features: no features requested (use --features, --feature-curves or --use-input-features)");
         const RemeshResult result = remesh(mesh, options, {.keep_imaginary = keep_imaginary});
+        if (!write_features.empty()) write_feature_file(write_features, result.input_features);
         write_mesh(output, result.mesh);
         const QualityReport report = quality_report(result.mesh, {.target_edge_length = result.summary.target_edge_length});
         if (!quiet)

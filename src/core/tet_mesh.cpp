@@ -216,7 +216,7 @@ TetMesh TetMesh::from_mesh_data(const MeshData& data, const TetMeshBuildOptions&
 MeshData TetMesh::to_mesh_data(const ExportOptions& options) const {
     MeshData out;
     std::vector<std::uint32_t> renumber(vertex_capacity(), kUnglued);
-    auto exported = [&](TetId t) { return label(t) > 0 || (options.keep_background && label(t) == 0); };
+    auto exported = [&](TetId t) { return label(t) > 0 || (options.keep_background && is_imaginary_label(label(t))); };
     for_each_tet([&](TetId t) {
         if (!exported(t)) return;
         for (VertexId v : vertices(t)) renumber[v.index()] = 0;
@@ -232,8 +232,9 @@ MeshData TetMesh::to_mesh_data(const ExportOptions& options) const {
         const auto& tv = vertices(t);
         out.tets.push_back({renumber[tv[0].index()], renumber[tv[1].index()], renumber[tv[2].index()],
                             renumber[tv[3].index()]});
-        out.tet_labels.push_back(label(t));
+        out.tet_labels.push_back(is_imaginary_label(label(t)) ? kBackground : label(t));  // no imaginary sub-label leaves
     });
+    if (options.vertex_map) *options.vertex_map = renumber;
     return out;
 }
 

@@ -148,8 +148,8 @@ CollapseFailure collapse_edge(OpContext& ctx, VertexId a, VertexId b, const Coll
     TetMesh& mesh = ctx.mesh;
     VertexStar* pa = &ctx.scratch[0];
     VertexStar* pb = &ctx.scratch[1];
-    build_star(mesh, a, *pa);
-    build_star(mesh, b, *pb);
+    build_star(mesh, a, *pa, ctx.tags);
+    build_star(mesh, b, *pb, ctx.tags);
     CollapseKind kind = collapse_kind(mesh, *pa, ctx.kind(a), *pb, ctx.kind(b));
     if (kind == CollapseKind::Impossible) return CollapseFailure::Exclusion;
     if (kind == CollapseKind::OntoA) {  // normalise: a is the vertex that disappears
@@ -212,7 +212,7 @@ CollapseFailure collapse_edge(OpContext& ctx, VertexId a, VertexId b, const Coll
         return true;
     };
     for (const auto& nt : plan.new_tets)
-        if (nt.label >= 0 && !check_tet(nt.v, nt.label)) return CollapseFailure::InvertedTet;
+        if (!is_dummy_label(nt.label) && !check_tet(nt.v, nt.label)) return CollapseFailure::InvertedTet;  // imaginary sub-labels are < -1
     if (midpoint)
         for (TetId t : sb.ball) {
             if (mesh.is_dummy(t) || in_shell(t)) continue;
@@ -223,6 +223,12 @@ CollapseFailure collapse_edge(OpContext& ctx, VertexId a, VertexId b, const Coll
     if (!plan_cavity(mesh, plan)) return CollapseFailure::NotManifold;
 
     apply_cavity(mesh, plan);
+    if (ctx.tags && !ctx.tags->empty())  // tagged edges (a, x) become (b, x); (a, b) disappears
+        for (const auto& n : sa.neighbors)
+            if (n.tag != 0) {
+                ctx.tags->erase(a, n.w);
+                if (n.w != b) ctx.tags->set(b, n.w, n.tag);
+            }
     mesh.remove_vertex(a);
     mesh.set_position(b, p);
     if (survivor) *survivor = b;

@@ -37,6 +37,9 @@ struct OpContext {
     const MlsModel* mls = nullptr;
     const FeatureCurves* curves = nullptr;
     QualityBounds quality;
+    /// Tagged user feature edges (issue 5, Table 2); null when there are none.
+    /// Split and collapse keep it up to date.
+    EdgeTags* tags = nullptr;
     /// Scratch stars reused by the operations (their buffers grow once).
     VertexStar scratch[2];
 

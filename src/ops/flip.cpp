@@ -30,6 +30,7 @@ double quality_or_inverted(const Vec3& p0, const Vec3& p1, const Vec3& p2, const
 FlipFailure remove_edge(OpContext& ctx, VertexId a, VertexId b, TetId start) {
     TetMesh& mesh = ctx.mesh;
     if (mesh.is_dummy(a) || mesh.is_dummy(b)) return FlipFailure::NotFlippable;
+    if (ctx.tags && ctx.tags->get(a, b) != 0) return FlipFailure::NotFlippable;  // a tagged user feature edge stays
     std::vector<TetId> shell;
     std::vector<VertexId> ring;
     mesh.edge_shell(a, b, start, shell, &ring);

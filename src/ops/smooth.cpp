@@ -58,15 +58,17 @@ namespace {
 std::optional<Vec3> feature_target(const OpContext& ctx, const VertexStar& star) {
     Vec3 sum = Vec3::Zero();
     int count = 0;
+    std::int32_t tag = 0;
     for (const auto& n : star.neighbors)
         if (VertexStar::is_feature_edge(n) && !ctx.mesh.is_dummy(n.w)) {
             sum += ctx.mesh.position(n.w);
             ++count;
+            tag = n.tag;
         }
     if (count != 2) return std::nullopt;
     const Vec3 mid = sum / 2.0;
-    if (ctx.curves)
-        if (auto p = ctx.curves->project(star.labels, mid)) return *p;
+    if (ctx.curves)  // a tagged polyline's vertices go back onto that input polyline
+        if (auto p = ctx.curves->project(tag != 0 ? EdgeTags::curve_key(tag) : star.labels, mid)) return *p;
     return mid;
 }
 
@@ -119,7 +121,7 @@ bool try_move(OpContext& ctx, const VertexStar& star, const Vec3& target, MoveAc
 SmoothResult smooth_vertex(OpContext& ctx, VertexId v, VertexStar& star, MoveAcceptance acceptance) {
     const VertexKind kind = ctx.kind(v);
     if (kind == VertexKind::Corner || ctx.mesh.is_dummy(v)) return SmoothResult::Frozen;
-    build_star(ctx.mesh, v, star);
+    build_star(ctx.mesh, v, star, ctx.tags);
     for (TetId t : star.ball)
         if (!ctx.editable(t)) return SmoothResult::NotEditable;
     std::optional<Vec3> target;

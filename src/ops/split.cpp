@@ -55,7 +55,13 @@ SplitFailure split_edge(OpContext& ctx, VertexId a, VertexId b, TetId start, con
         return SplitFailure::NotManifold;
     }
     apply_cavity(mesh, plan);
-    build_star(mesh, mv, ctx.scratch[0]);
+    if (ctx.tags)  // a split tagged edge stays tagged: both halves carry its polyline id
+        if (const std::int32_t tag = ctx.tags->get(a, b)) {
+            ctx.tags->erase(a, b);
+            ctx.tags->set(a, mv, tag);
+            ctx.tags->set(mv, b, tag);
+        }
+    build_star(mesh, mv, ctx.scratch[0], ctx.tags);
     ctx.set_kind(mv, classify(mesh, ctx.scratch[0]));
     if (created) *created = mv;
     return SplitFailure::None;

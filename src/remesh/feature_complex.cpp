@@ -12,7 +12,7 @@ std::uint32_t VertexStar::mask_of(Label l) const {
 }
 
 
-void build_star(const TetMesh& mesh, VertexId v, VertexStar& star) {
+void build_star(const TetMesh& mesh, VertexId v, VertexStar& star, const EdgeTags* tags) {
     star.v = v;
     mesh.vertex_ball(v, star.ball);
     star.labels.clear();
@@ -64,6 +64,8 @@ void build_star(const TetMesh& mesh, VertexId v, VertexStar& star) {
             for (VertexId w : {x, y}) ++star.neighbors[star.slot_[w.index()]].boundary_facets;
         }
     }
+    if (tags && !tags->empty())
+        for (auto& n : star.neighbors) n.tag = tags->get(v, n.w);
 }
 
 namespace {
@@ -95,14 +97,20 @@ bool boundary_link_is_one_cycle(const VertexStar& star) {
 
 VertexKind classify(const TetMesh& mesh, const VertexStar& star) {
     if (mesh.is_dummy(star.v) || star.too_many_labels) return VertexKind::Corner;
-    if (star.labels.size() == 1) return VertexKind::Volume;
     const VertexStar::Neighbor* features[2] = {nullptr, nullptr};
-    int num_features = 0;
+    int num_features = 0, num_tagged = 0;
     for (const auto& n : star.neighbors)
         if (VertexStar::is_feature_edge(n)) {
             if (num_features < 2) features[num_features] = &n;
             ++num_features;
+            num_tagged += n.tag != 0 ? 1 : 0;
         }
+    if (num_tagged > 0)  // on a user polyline (Table 2): feature vertex of one polyline, else corner
+        return num_features == 2 && num_tagged == 2 && features[0]->tag == features[1]->tag &&
+                       features[0]->label_mask == star.full_mask() && features[1]->label_mask == star.full_mask()
+                   ? VertexKind::Feature
+                   : VertexKind::Corner;
+    if (star.labels.size() == 1) return VertexKind::Volume;
     if (num_features == 0)
         return star.labels.size() == 2 && boundary_link_is_one_cycle(star) ? VertexKind::Surface : VertexKind::Corner;
     if (num_features == 2 && features[0]->label_mask == star.full_mask() &&
@@ -111,7 +119,7 @@ VertexKind classify(const TetMesh& mesh, const VertexStar& star) {
     return VertexKind::Corner;
 }
 
-std::vector<VertexKind> classify_all(const TetMesh& mesh) {
+std::vector<VertexKind> classify_all(const TetMesh& mesh, const EdgeTags* tags) {
     std::vector<VertexKind> kinds(mesh.vertex_capacity(), VertexKind::Corner);
     std::vector<std::uint32_t> incidences(mesh.vertex_capacity(), 0);
     mesh.for_each_tet([&](TetId t) {
@@ -119,7 +127,7 @@ std::vector<VertexKind> classify_all(const TetMesh& mesh) {
     });
     VertexStar star;
     mesh.for_each_vertex([&](VertexId v) {
-        build_star(mesh, v, star);
+        build_star(mesh, v, star, tags);
         kinds[v.index()] = star.ball.size() == incidences[v.index()] ? classify(mesh, star) : VertexKind::Corner;
     });
     return kinds;

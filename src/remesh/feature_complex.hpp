@@ -21,6 +21,8 @@
 //                   interface or a curve, pinches. Corners never move.
 #pragma once
 
+#include "features/edge_tags.hpp"
+
 #include <mavr/tet_mesh.hpp>
 
 #include <bit>
@@ -39,6 +41,7 @@ struct VertexStar {
         VertexId w;
         std::uint32_t label_mask = 0;       ///< S(vw) as bits over `labels`
         std::uint32_t boundary_facets = 0;  ///< boundary facets around vw
+        std::int32_t tag = 0;               ///< polyline id of a tagged (user) feature edge, 0 if none
     };
     VertexId v;
     std::vector<TetId> ball;
@@ -55,7 +58,7 @@ struct VertexStar {
     static int count(std::uint32_t mask) { return std::popcount(mask); }
     static bool is_boundary_edge(const Neighbor& n) { return n.boundary_facets > 0; }
     static bool is_feature_edge(const Neighbor& n) {
-        return std::popcount(n.label_mask) >= 3 || (n.boundary_facets > 0 && n.boundary_facets != 2);
+        return n.tag != 0 || std::popcount(n.label_mask) >= 3 || (n.boundary_facets > 0 && n.boundary_facets != 2);
     }
 
     // Scratch of build_star: the slot of each vertex in `neighbors`, valid
@@ -64,14 +67,17 @@ struct VertexStar {
     std::uint32_t stamp_ = 0;
 };
 
-/// Gathers the star of v (buffers of `star` are reused).
-void build_star(const TetMesh& mesh, VertexId v, VertexStar& star);
+/// Gathers the star of v (buffers of `star` are reused). With `tags`, the
+/// neighbours' Neighbor::tag are filled (tagged user feature edges).
+void build_star(const TetMesh& mesh, VertexId v, VertexStar& star, const EdgeTags* tags = nullptr);
 
-/// The vertex type from its star.
+/// The vertex type from its star. A vertex on tagged edges is a feature
+/// vertex only if it has exactly two feature edges, both tagged with the same
+/// polyline and S(e) = S(v); polyline ends and crossings are corners.
 VertexKind classify(const TetMesh& mesh, const VertexStar& star);
 
 /// Kinds of all vertices. Vertices whose star is not one face-connected ball
 /// (non-manifold points of an input without imaginary layer) are corners.
-std::vector<VertexKind> classify_all(const TetMesh& mesh);
+std::vector<VertexKind> classify_all(const TetMesh& mesh, const EdgeTags* tags = nullptr);
 
 }  // namespace mavr

@@ -6,6 +6,7 @@
 //
 // Thresholds are the paper's: split above 4/3 l, collapse below 4/5 l, with l
 // the local target of each edge (uniform or from a sizing field).
+#include "features/features.hpp"
 #include "geometry/feature_curves.hpp"
 #include "geometry/mls.hpp"
 #include "geometry/tet_shape.hpp"
@@ -180,15 +181,19 @@ std::vector<BoundaryFacet> boundary_facets(const TetMesh& mesh) {
     return facets;
 }
 
-FeatureCurves feature_curves(const TetMesh& mesh) {
+FeatureCurves feature_curves(const TetMesh& mesh, const EdgeTags* tags) {
     FeatureCurves curves;
     VertexStar star;
     std::vector<Label> labels;
     mesh.for_each_vertex([&](VertexId v) {
         if (mesh.is_dummy(v)) return;
-        build_star(mesh, v, star);
+        build_star(mesh, v, star, tags);
         for (const auto& n : star.neighbors) {
             if (n.w < v || mesh.is_dummy(n.w) || !VertexStar::is_feature_edge(n)) continue;
+            if (n.tag != 0) {  // a tagged user polyline (issue 5): its own curve
+                curves.add_segment(EdgeTags::curve_key(n.tag), mesh.position(v), mesh.position(n.w));
+                continue;
+            }
             labels.clear();
             for (std::size_t k = 0; k < star.labels.size(); ++k)
                 if (n.label_mask & (1u << k)) labels.push_back(star.labels[k]);
@@ -264,7 +269,15 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
         summary.imaginary_layer = "disabled";
     }
     TetMesh mesh = TetMesh::from_mesh_data(data);
-    std::vector<VertexKind> kinds = classify_all(mesh);
+    // Features (issue 5): creases label the imaginary tets, user polylines become tagged edges.
+    features::Prepared feature_prep;
+    if (options.features.active()) {
+        feature_prep = features::prepare_features(mesh, data, options.features);
+        summary.features = feature_prep.summary;
+        progress.line("features: {}", summary.features);
+    }
+    std::vector<VertexKind> kinds = classify_all(mesh, &feature_prep.tags);
+    features::apply_corners(feature_prep, kinds);
     if (options.protect_boundaries)
         for (auto& k : kinds)
             if (k != VertexKind::Volume) k = VertexKind::Corner;
@@ -272,7 +285,7 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
     for (std::size_t v = 0; v < points.size(); ++v) points[v] = mesh.position(VertexId(v));
     const MlsModel mls = MlsModel::build(points, boundary_facets(mesh), {.projection = options.projection});
     summary.projection = projection_name(mls.projection());
-    const FeatureCurves curves = feature_curves(mesh);
+    const FeatureCurves curves = feature_curves(mesh, &feature_prep.tags);
     {
         std::size_t count[4] = {0, 0, 0, 0};
         for (std::size_t v = 0; v < kinds.size(); ++v)
@@ -293,7 +306,8 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
                        .editable_label = {},
                        .mls = &mls,
                        .curves = &curves,
-                       .quality = {.acceptable = std::sin(options.min_angle * 3.14159265358979323846 / 180.0)}};
+                       .quality = {.acceptable = std::sin(options.min_angle * 3.14159265358979323846 / 180.0)},
+                       .tags = feature_prep.tags.empty() ? nullptr : &feature_prep.tags};
     if (!options.only_labels.empty()) {
         std::vector<Label> selected = options.only_labels;
         std::sort(selected.begin(), selected.end());
@@ -331,8 +345,14 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
         record("slivers", s.rounds, 0, s.collapses, s.flips, s.moves, start);
     }
 
-    mesh.compact();
-    result.mesh = mesh.to_mesh_data({.keep_background = output.keep_imaginary});
+    // (no compact(): to_mesh_data numbers densely anyway, and the feature
+    // export below needs the remesher's vertex ids)
+    std::vector<std::uint32_t> vertex_map;
+    result.mesh = mesh.to_mesh_data({.keep_background = output.keep_imaginary, .vertex_map = &vertex_map});
+    if (options.features.active()) {
+        features::export_features(mesh, kinds, feature_prep.tags, feature_prep.corners, vertex_map, result.mesh);
+        result.input_features = std::move(feature_prep.input_features);
+    }
     summary.output_tets = result.mesh.tets.size();
     summary.seconds = seconds_since(t0);
     progress.line("done: {} -> {} tets in {:.2f} s", summary.input_tets, summary.output_tets, summary.seconds);

@@ -1,0 +1,78 @@
+// Features (issue 5; Faraj et al. 2016, section 4.8): sharp creases of the
+// outer boundary detected by a dihedral-angle threshold or by Variational
+// Shape Approximation, and user-given polylines and corners.
+//
+// Polyline text format (read by --feature-curves, written by --write-features;
+// anything whose name does not end in .mesh/.meshb):
+//
+//     # comment (also after data, from '#' to the end of the line)
+//     polyline N [REF]     N >= 2 points follow, one "x y z" per line;
+//     x y z                a closed curve repeats its first point at the end
+//     ...
+//     corner x y z         one corner (a vertex kept exactly)
+//
+// Every point must be a vertex of the mesh being remeshed (matched to the
+// nearest vertex within 1e-6 of the bounding-box diagonal) and consecutive
+// points must be joined by a mesh edge. A Medit file (.mesh/.meshb) with
+// Vertices, Edges (with references), Corners and RequiredVertices is read the
+// same way, by coordinates.
+#pragma once
+
+#include <mavr/types.hpp>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace mavr {
+
+struct FeaturePolyline {
+    std::vector<Vec3> points;
+    Label ref = 0;
+    std::size_t line = 0;  ///< where it starts in its file (0: unknown), for messages
+};
+
+struct FeatureSet {
+    std::vector<FeaturePolyline> polylines;
+    std::vector<Vec3> corners;
+    std::vector<std::size_t> corner_lines;  ///< file line of each corner (0: unknown)
+    std::string source;                     ///< file name, for messages
+    bool empty() const { return polylines.empty() && corners.empty(); }
+};
+
+/// Parses the polyline text format; errors name `name`:line.
+FeatureSet parse_feature_polylines(const std::string& text, const std::string& name);
+/// Reads a feature file: Medit (.mesh/.meshb) or the polyline text format.
+FeatureSet read_feature_file(const std::filesystem::path& path);
+/// Writes the polyline text format, or Medit Vertices/Edges/Corners for a
+/// .mesh/.meshb name (atomically).
+void write_feature_file(const std::filesystem::path& path, const FeatureSet& features);
+std::string format_feature_polylines(const FeatureSet& features);
+
+enum class FeatureDetection { None, Angle, Vsa };
+
+struct FeatureOptions {
+    FeatureDetection detection = FeatureDetection::None;
+    /// Angle (degrees) between the normals of two adjacent outer boundary
+    /// facets above which their common edge is a crease (MMG's -ar). With VSA,
+    /// adjacent proxy regions whose border's mean normal angle is below it are
+    /// merged (0: keep every proxy region).
+    double angle = 40.0;
+    int vsa_proxies = 0;     ///< VSA: stop at this many proxies (0: use the error bound)
+    double vsa_error = 0.0;  ///< VSA: stop when the L2,1 error per unit area is below (0: default 0.02)
+    /// Use the input's own Edges (+Ridges), Corners and RequiredVertices sections.
+    bool use_input_features = false;
+    FeatureSet curves;       ///< user polylines and corners (--feature-curves)
+    /// The input feature vertices (user polylines and detected creases) become
+    /// corners: kept at their exact input position.
+    bool freeze_vertices = false;
+    /// Crease edges that do not bound a region (an open crease dying out on a
+    /// smooth surface, angle detection) are kept as tagged polylines.
+    bool keep_open_creases = true;
+
+    bool active() const {
+        return detection != FeatureDetection::None || use_input_features || !curves.empty();
+    }
+};
+
+}  // namespace mavr

@@ -1,0 +1,105 @@
+// Internal API of the feature pre-process (issue 5; Faraj et al. 2016,
+// section 4.8). The pieces, in the order the remesher runs them:
+//   outer_boundary        the facets between a material and an imaginary tet
+//   segment_by_angle      regions = facet components cut by crease edges
+//   segment_vsa           regions = Variational Shape Approximation proxies
+//   label_imaginary_tets  imaginary critical edges split, then the facet
+//                         regions flooded into the imaginary tets (labels
+//                         imaginary_region_label(k), see types.hpp)
+//   prepare_features      all of the above plus the user polylines (tagged
+//                         edges) for the remesher; export_features writes the
+//                         preserved features into the output
+#pragma once
+
+#include "features/edge_tags.hpp"
+#include "remesh/feature_complex.hpp"
+
+#include <mavr/features.hpp>
+#include <mavr/tet_mesh.hpp>
+
+#include <array>
+#include <string>
+#include <vector>
+
+namespace mavr::features {
+
+struct OuterBoundary {
+    std::vector<std::array<VertexId, 3>> facets;  ///< outward of the material
+    std::vector<TetId> material_tet;
+    std::vector<Vec3> normal;                     ///< unit, outward
+    std::vector<double> area;
+    /// Facet across edge (v[k], v[k+1]) of each facet; -1 where the edge does
+    /// not have exactly two outer facets (the segmentations never cross it).
+    std::vector<std::array<int, 3>> neighbor;
+    std::size_t size() const { return facets.size(); }
+    /// Angle in degrees between the normals of facet f and its k-th neighbour.
+    double angle(std::size_t f, int k) const;
+};
+
+OuterBoundary outer_boundary(const TetMesh& mesh);
+
+/// Crease edges: angle between the two facets' normals above `angle_degrees`.
+/// Regions are the components of the facet graph cut at the creases.
+std::vector<int> segment_by_angle(const OuterBoundary& boundary, double angle_degrees);
+
+struct VsaOptions {
+    int proxies = 0;         ///< stop at this many proxies (0: error bound)
+    double error = 0.02;     ///< stop when total L2,1 error / total area <= error
+    int max_proxies = 256;
+    int lloyd_iterations = 20;
+    double merge_angle = 40; ///< merge adjacent regions whose border's mean normal angle is below (0: never)
+};
+struct VsaResult {
+    std::vector<int> region;  ///< per facet, 0-based, by first facet
+    int proxies = 0;          ///< proxies VSA ended with (before merging)
+    double error = 0;         ///< normalized L2,1 error of the final proxies
+    int regions = 0;          ///< after merging
+};
+VsaResult segment_vsa(const OuterBoundary& boundary, const VsaOptions& options);
+
+/// Number of regions (max + 1).
+int region_count(const std::vector<int>& region);
+
+/// Feature chains: the edges between facets of different regions plus
+/// `extra` edges, cut into polylines at vertices of degree other than 2 (and
+/// at `corners`); a closed loop repeats its first vertex at the end.
+std::vector<std::vector<VertexId>> region_border_chains(const OuterBoundary& boundary, const std::vector<int>& region,
+                                                        const std::vector<std::array<VertexId, 2>>& extra = {});
+/// Crease edges of angle detection that do not separate two regions.
+std::vector<std::array<VertexId, 2>> open_creases(const OuterBoundary& boundary, const std::vector<int>& region,
+                                                  double angle_degrees);
+
+struct LabellingStats {
+    std::size_t critical_edges_split = 0;
+    std::size_t tets_labelled = 0;
+    std::size_t tets_unreached = 0;  ///< imaginary tets left with label 0 (not connected to a facet)
+};
+/// Splits the imaginary critical edges (both ends on the outer boundary, only
+/// imaginary tets around) and labels every imaginary tet with the region of
+/// the facets it is flooded from. `region` is per facet of `boundary`, whose
+/// facets stay valid (critical edges are no facet edges).
+LabellingStats label_imaginary_tets(TetMesh& mesh, const OuterBoundary& boundary, const std::vector<int>& region);
+
+/// Chains of tagged edges cut at vertices of degree other than 2, at corners
+/// and where the reference changes, each given its own polyline id (1, 2, ...).
+void tag_polylines(const std::vector<std::array<VertexId, 2>>& edges, const std::vector<Label>& refs,
+                   const std::vector<VertexId>& corners, EdgeTags& tags);
+
+struct Prepared {
+    EdgeTags tags;
+    std::vector<VertexId> corners;  ///< vertices that must be corners (user corners, frozen vertices)
+    FeatureSet input_features;      ///< detected creases and user curves as polylines
+    std::string summary;
+};
+/// Runs the feature pre-process on the remesher's mesh (built from `data`,
+/// whose vertex indices it shares). Throws Error for a bad user feature.
+Prepared prepare_features(TetMesh& mesh, const MeshData& data, const FeatureOptions& options);
+/// Marks the required corners in `kinds` (after classify_all).
+void apply_corners(const Prepared& prepared, std::vector<VertexKind>& kinds);
+/// Adds the preserved feature edges and corners of `mesh` to `out` (built by
+/// to_mesh_data with `vertex_map`).
+void export_features(const TetMesh& mesh, const std::vector<VertexKind>& kinds, const EdgeTags& tags,
+                     const std::vector<VertexId>& user_corners, const std::vector<std::uint32_t>& vertex_map,
+                     MeshData& out);
+
+}  // namespace mavr::features

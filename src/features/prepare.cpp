@@ -1,0 +1,276 @@
+// The feature pre-process of the remesher and the export of the preserved
+// features (issue 5).
+#include "features/features.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <unordered_map>
+
+namespace mavr::features {
+
+namespace {
+
+using Edge = std::array<VertexId, 2>;
+
+// Nearest mesh vertex to a point, within a tolerance (a hash grid).
+class VertexLocator {
+public:
+    VertexLocator(const TetMesh& mesh, double tolerance) : mesh_(mesh), cell_(std::max(tolerance, 1e-300)), tol_(tolerance) {
+        mesh.for_each_vertex([&](VertexId v) {
+            if (!mesh.is_dummy(v)) grid_[key(cell_of(mesh.position(v)))].push_back(v);
+        });
+    }
+    /// The nearest vertex within the tolerance (invalid if none).
+    VertexId find(const Vec3& p) const {
+        const auto c = cell_of(p);
+        VertexId best;
+        double best_d = tol_;
+        for (int dx = -1; dx <= 1; ++dx)
+            for (int dy = -1; dy <= 1; ++dy)
+                for (int dz = -1; dz <= 1; ++dz) {
+                    const auto it = grid_.find(key({c[0] + dx, c[1] + dy, c[2] + dz}));
+                    if (it == grid_.end()) continue;
+                    for (VertexId v : it->second) {
+                        const double d = (mesh_.position(v) - p).norm();
+                        if (d <= best_d && (!best.valid() || d < best_d || v < best)) {
+                            best_d = d;
+                            best = v;
+                        }
+                    }
+                }
+        return best;
+    }
+
+private:
+    std::array<std::int64_t, 3> cell_of(const Vec3& p) const {
+        return {static_cast<std::int64_t>(std::floor(p.x() / cell_)), static_cast<std::int64_t>(std::floor(p.y() / cell_)),
+                static_cast<std::int64_t>(std::floor(p.z() / cell_))};
+    }
+    static std::uint64_t key(const std::array<std::int64_t, 3>& c) {
+        return static_cast<std::uint64_t>(c[0]) * 73856093u ^ static_cast<std::uint64_t>(c[1]) * 19349663u ^
+               static_cast<std::uint64_t>(c[2]) * 83492791u;
+    }
+    const TetMesh& mesh_;
+    double cell_, tol_;
+    std::unordered_map<std::uint64_t, std::vector<VertexId>> grid_;
+};
+
+double diagonal(const TetMesh& mesh) {
+    Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+    mesh.for_each_vertex([&](VertexId v) {
+        if (mesh.is_dummy(v)) return;
+        lo = lo.cwiseMin(mesh.position(v));
+        hi = hi.cwiseMax(mesh.position(v));
+    });
+    return (hi - lo).norm();
+}
+
+FeaturePolyline to_polyline(const TetMesh& mesh, const std::vector<VertexId>& chain, Label ref) {
+    FeaturePolyline p;
+    p.ref = ref;
+    for (VertexId v : chain) p.points.push_back(mesh.position(v));
+    return p;
+}
+
+// Polylines of a set of tagged edges (one per polyline id).
+std::vector<std::vector<VertexId>> tagged_chains(const EdgeTags& tags, std::vector<std::int32_t>* ids) {
+    std::map<std::int32_t, std::vector<Edge>> by_id;
+    tags.for_each([&](VertexId a, VertexId b, std::int32_t id) { by_id[id].push_back({a, b}); });
+    std::vector<std::vector<VertexId>> out;
+    for (const auto& [id, edges] : by_id) {
+        OuterBoundary none;
+        auto chains = region_border_chains(none, {}, edges);
+        for (auto& c : chains) {
+            out.push_back(std::move(c));
+            if (ids) ids->push_back(id);
+        }
+    }
+    return out;
+}
+
+}  // namespace
+
+Prepared prepare_features(TetMesh& mesh, const MeshData& data, const FeatureOptions& options) {
+    Prepared out;
+    std::vector<std::string> notes;
+    std::vector<VertexId> frozen;
+
+    // Closed creases of the outer boundary: segment, then label the imaginary tets.
+    if (options.detection != FeatureDetection::None) {
+        const OuterBoundary boundary = outer_boundary(mesh);
+        if (boundary.size() == 0) {
+            notes.push_back("no outer boundary next to imaginary tets: no crease detection");
+        } else {
+            std::vector<int> region;
+            std::string how;
+            if (options.detection == FeatureDetection::Angle) {
+                region = segment_by_angle(boundary, options.angle);
+                how = fmt::format("angle {:g}", options.angle);
+            } else {
+                VsaOptions vsa;
+                vsa.proxies = options.vsa_proxies;
+                if (options.vsa_error > 0) vsa.error = options.vsa_error;
+                vsa.merge_angle = options.angle;
+                const VsaResult r = segment_vsa(boundary, vsa);
+                region = r.region;
+                how = fmt::format("VSA {} proxies (L2,1 error {:.4f}), merged below {:g} deg", r.proxies, r.error,
+                                  options.angle);
+            }
+            std::vector<Edge> open;
+            if (options.detection == FeatureDetection::Angle && options.keep_open_creases)
+                open = open_creases(boundary, region, options.angle);
+            const auto chains = region_border_chains(boundary, region, open);
+            for (const auto& c : chains) {
+                out.input_features.polylines.push_back(to_polyline(mesh, c, 0));
+                if (options.freeze_vertices) frozen.insert(frozen.end(), c.begin(), c.end());
+                if (c.front() != c.back()) {
+                    out.input_features.corners.push_back(mesh.position(c.front()));
+                    out.input_features.corners.push_back(mesh.position(c.back()));
+                }
+            }
+            const int regions = region_count(region);
+            LabellingStats stats;
+            if (regions > 1) stats = label_imaginary_tets(mesh, boundary, region);
+            if (!open.empty()) tag_polylines(open, {}, {}, out.tags);
+            notes.push_back(fmt::format("creases by {}: {} regions, {} feature polylines ({} open crease edges "
+                                        "tagged), {} imaginary critical edges split, {} imaginary tets labelled",
+                                        how, regions, chains.size(), open.size(), stats.critical_edges_split,
+                                        stats.tets_labelled));
+        }
+    }
+
+    // User polylines and corners.
+    std::vector<Edge> user_edges;
+    std::vector<Label> user_refs;
+    auto check_edge = [&](VertexId a, VertexId b, const std::string& where) {
+        if (a == b || !mesh.find_edge(a, b).valid())
+            throw Error(fmt::format("{}: vertices {} and {} are not joined by an edge of the mesh", where, a.value + 1,
+                                    b.value + 1));
+    };
+    if (options.use_input_features) {
+        for (std::size_t i = 0; i < data.edges.size(); ++i) {
+            const VertexId a(data.edges[i][0]), b(data.edges[i][1]);
+            check_edge(a, b, fmt::format("input Edges: edge {}", i + 1));
+            user_edges.push_back({a, b});
+            user_refs.push_back(i < data.edge_labels.size() ? data.edge_labels[i] : 0);
+        }
+        for (auto v : data.corners) out.corners.push_back(VertexId(v));
+        for (auto v : data.required_vertices) out.corners.push_back(VertexId(v));
+        notes.push_back(fmt::format("input sections: {} edges, {} corners, {} required vertices", data.edges.size(),
+                                    data.corners.size(), data.required_vertices.size()));
+    }
+    if (!options.curves.empty()) {
+        const double tol = 1e-6 * diagonal(mesh);
+        const VertexLocator locate(mesh, tol);
+        const std::string& src = options.curves.source.empty() ? std::string("feature curves") : options.curves.source;
+        auto vertex_at = [&](const Vec3& p, std::size_t line, const std::string& what) {
+            const VertexId v = locate.find(p);
+            if (!v.valid())
+                throw Error(fmt::format("{}:{}: {} ({} {} {}) is not a vertex of the mesh (tolerance {:g})", src, line,
+                                        what, p.x(), p.y(), p.z(), tol));
+            return v;
+        };
+        Label next_ref = std::numeric_limits<Label>::max() / 2;  // one reference per file polyline
+        for (const auto& pl : options.curves.polylines) {
+            ++next_ref;
+            VertexId prev;
+            for (std::size_t k = 0; k < pl.points.size(); ++k) {
+                const std::size_t line = pl.line ? pl.line + 1 + k : 0;
+                const VertexId v = vertex_at(pl.points[k], line, fmt::format("point {}", k + 1));
+                if (prev.valid()) {
+                    check_edge(prev, v, fmt::format("{}:{}: points {} and {}", src, line, k, k + 1));
+                    user_edges.push_back({prev, v});
+                    user_refs.push_back(next_ref);
+                }
+                prev = v;
+            }
+        }
+        for (std::size_t i = 0; i < options.curves.corners.size(); ++i)
+            out.corners.push_back(vertex_at(options.curves.corners[i],
+                                            i < options.curves.corner_lines.size() ? options.curves.corner_lines[i] : 0,
+                                            "corner"));
+        notes.push_back(fmt::format("{}: {} polylines, {} corners", src, options.curves.polylines.size(),
+                                    options.curves.corners.size()));
+    }
+    if (!user_edges.empty()) {
+        EdgeTags user;
+        tag_polylines(user_edges, user_refs, out.corners, user);
+        std::int32_t offset = 0;
+        out.tags.for_each([&](VertexId, VertexId, std::int32_t id) { offset = std::max(offset, id); });
+        std::vector<std::int32_t> ids;
+        const auto chains = tagged_chains(user, &ids);
+        user.for_each([&](VertexId a, VertexId b, std::int32_t id) { out.tags.set(a, b, id + offset); });
+        for (std::size_t c = 0; c < chains.size(); ++c) {
+            out.input_features.polylines.push_back(to_polyline(mesh, chains[c], ids[c]));
+            if (options.freeze_vertices) frozen.insert(frozen.end(), chains[c].begin(), chains[c].end());
+        }
+    }
+    for (VertexId v : out.corners) out.input_features.corners.push_back(mesh.position(v));
+    out.corners.insert(out.corners.end(), frozen.begin(), frozen.end());
+    std::sort(out.corners.begin(), out.corners.end());
+    out.corners.erase(std::unique(out.corners.begin(), out.corners.end()), out.corners.end());
+    if (options.freeze_vertices) notes.push_back(fmt::format("{} feature vertices frozen", frozen.size()));
+    for (std::size_t i = 0; i < notes.size(); ++i) out.summary += (i ? "; " : "") + notes[i];
+    return out;
+}
+
+void apply_corners(const Prepared& prepared, std::vector<VertexKind>& kinds) {
+    for (VertexId v : prepared.corners)
+        if (v.index() < kinds.size()) kinds[v.index()] = VertexKind::Corner;
+}
+
+void export_features(const TetMesh& mesh, const std::vector<VertexKind>& kinds, const EdgeTags& tags,
+                     const std::vector<VertexId>& user_corners, const std::vector<std::uint32_t>& vertex_map,
+                     MeshData& out) {
+    constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
+    auto exported = [&](VertexId v) { return v.index() < vertex_map.size() && vertex_map[v.index()] != kNone; };
+    std::int32_t max_tag = 0;
+    tags.for_each([&](VertexId, VertexId, std::int32_t id) { max_tag = std::max(max_tag, id); });
+    std::map<std::vector<Label>, Label> junction_ref;  // label sets of material junctions -> reference
+    std::vector<bool> on_feature(mesh.vertex_capacity(), false);
+    VertexStar star;
+    std::vector<Label> labels;
+    std::vector<std::pair<std::array<std::uint32_t, 2>, Label>> edges;
+    mesh.for_each_vertex([&](VertexId v) {
+        if (mesh.is_dummy(v) || !exported(v)) return;
+        build_star(mesh, v, star, &tags);
+        for (const auto& n : star.neighbors) {
+            if (n.w < v || mesh.is_dummy(n.w) || !exported(n.w) || !VertexStar::is_feature_edge(n)) continue;
+            Label ref;
+            if (n.tag != 0) {
+                ref = n.tag;
+            } else {
+                labels.clear();
+                for (std::size_t k = 0; k < star.labels.size(); ++k)
+                    if (n.label_mask & (1u << k)) labels.push_back(star.labels[k]);
+                if (!std::any_of(labels.begin(), labels.end(), is_material_label)) continue;
+                const auto [it, inserted] =
+                    junction_ref.try_emplace(labels, max_tag + 1 + static_cast<Label>(junction_ref.size()));
+                ref = it->second;
+            }
+            edges.push_back({{vertex_map[v.index()], vertex_map[n.w.index()]}, ref});
+            on_feature[v.index()] = on_feature[n.w.index()] = true;
+        }
+    });
+    std::sort(edges.begin(), edges.end(), [](const auto& x, const auto& y) { return std::tie(x.second, x.first) < std::tie(y.second, y.first); });
+    for (const auto& [e, ref] : edges) {
+        out.edges.push_back(e);
+        out.edge_labels.push_back(ref);
+    }
+    std::vector<std::uint32_t> corners;
+    mesh.for_each_vertex([&](VertexId v) {
+        if (!mesh.is_dummy(v) && exported(v) && on_feature[v.index()] && kinds[v.index()] == VertexKind::Corner)
+            corners.push_back(vertex_map[v.index()]);
+    });
+    for (VertexId v : user_corners)
+        if (mesh.is_alive(v) && exported(v)) corners.push_back(vertex_map[v.index()]);
+    std::sort(corners.begin(), corners.end());
+    corners.erase(std::unique(corners.begin(), corners.end()), corners.end());
+    out.corners = std::move(corners);
+}
+
+}  // namespace mavr::features
