@@ -205,6 +205,63 @@ def project_svg(panels, path, title):
     with open(path, 'w') as f: f.write('\n'.join(out))
 
 
+def write_png(path, img):
+    """img: H x W x 3 uint8 array -> PNG (zlib, no dependency)."""
+    import struct, zlib
+    h, w, _ = img.shape
+    raw = b''.join(b'\x00' + img[y].tobytes() for y in range(h))
+    def chunk(t, d): return struct.pack('>I', len(d)) + t + d + struct.pack('>I', zlib.crc32(t + d) & 0xffffffff)
+    with open(path, 'wb') as f:
+        f.write(b'\x89PNG\r\n\x1a\n' + chunk(b'IHDR', struct.pack('>IIBBBBB', w, h, 8, 2, 0, 0, 0)) +
+                chunk(b'IDAT', zlib.compress(raw, 6)) + chunk(b'IEND', b''))
+
+
+def project_png(panels, path, W=520, H=440):
+    """The same views as project_svg, rasterized with a z-buffer (numpy)."""
+    az, el = math.radians(-50), math.radians(25)
+    R = np.array([[math.cos(az), -math.sin(az), 0], [math.sin(az), math.cos(az), 0], [0, 0, 1]])
+    E = np.array([[1, 0, 0], [0, math.cos(el), -math.sin(el)], [0, math.sin(el), math.cos(el)]])
+    M = E @ R
+    V = np.concatenate([p[1] for p in panels]) @ M.T
+    lo, hi = V.min(axis=0), V.max(axis=0)
+    s = 0.9 * min(W / (hi[0] - lo[0]), H / (hi[2] - lo[2]))
+    img = np.full((H, W * len(panels), 3), 255, np.uint8)
+    light = np.array([0.3, -0.8, 0.5]); light /= np.linalg.norm(light)
+    for k, (_, P, tri, fe) in enumerate(panels):
+        V = P @ M.T
+        X = np.stack([(V[:, 0] - (lo[0] + hi[0]) / 2) * s + W / 2, -(V[:, 2] - (lo[2] + hi[2]) / 2) * s + H / 2], 1)
+        zbuf = np.full((H, W), np.inf)
+        n = np.cross(P[tri[:, 1]] - P[tri[:, 0]], P[tri[:, 2]] - P[tri[:, 0]])
+        n /= np.maximum(np.linalg.norm(n, axis=1), 1e-300)[:, None]
+        sub = img[:, k * W:(k + 1) * W]
+        for t in range(len(tri)):
+            a, b, c = X[tri[t]]
+            x0, x1 = int(max(0, min(a[0], b[0], c[0]))), int(min(W - 1, max(a[0], b[0], c[0]) + 1))
+            y0, y1 = int(max(0, min(a[1], b[1], c[1]))), int(min(H - 1, max(a[1], b[1], c[1]) + 1))
+            if x1 < x0 or y1 < y0: continue
+            gx, gy = np.meshgrid(np.arange(x0, x1 + 1) + 0.5, np.arange(y0, y1 + 1) + 0.5)
+            d = (b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1])
+            if abs(d) < 1e-12: continue
+            l1 = ((gx - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (gy - a[1])) / d
+            l2 = ((b[0] - a[0]) * (gy - a[1]) - (gx - a[0]) * (b[1] - a[1])) / d
+            inside = (l1 >= 0) & (l2 >= 0) & (l1 + l2 <= 1)
+            z = V[tri[t, 0], 1] + l1 * (V[tri[t, 1], 1] - V[tri[t, 0], 1]) + l2 * (V[tri[t, 2], 1] - V[tri[t, 0], 1])
+            zb = zbuf[y0:y1 + 1, x0:x1 + 1]
+            m = inside & (z < zb)
+            zb[m] = z[m]
+            cval = int(60 + 170 * abs(float(n[t] @ light)))
+            sub[y0:y1 + 1, x0:x1 + 1][m] = (cval, cval, min(255, cval + 20))
+        for a, b in fe:  # feature lines, depth-tested with a tolerance
+            L = max(2, int(np.linalg.norm(X[a] - X[b]) * 2))
+            for u in np.linspace(0, 1, L):
+                x, y = X[a] * (1 - u) + X[b] * u
+                z = V[a, 1] * (1 - u) + V[b, 1] * u
+                xi, yi = int(x), int(y)
+                if 0 <= xi < W and 0 <= yi < H and z <= zbuf[yi, xi] + 0.01 * (hi[1] - lo[1]):
+                    sub[max(0, yi - 1):yi + 1, max(0, xi - 1):xi + 1] = (214, 39, 40)
+    write_png(path, img)
+
+
 def sphere_polyline(mesh, path):
     """A quarter great circle in the plane z = c along surface edges (Dijkstra), written as a polyline file."""
     P = mesh['points']; tri = boundary_triangles(mesh)
@@ -292,7 +349,17 @@ def main():
                 h_in = h_sym = float('nan')
             e1, ang1 = edge_angles(P, tri)
             mids1 = 0.5 * (P[e1[:, 0]] + P[e1[:, 1]])
-            nearest = cKDTree(mids1).query(mids0)[1]
+            # the output boundary edge nearest to each input crease midpoint
+            # (point-to-segment distance among the 12 edges of nearest midpoints)
+            _, cand = cKDTree(mids1).query(mids0, k=12)
+            best_d, nearest = np.full(len(mids0), np.inf), np.zeros(len(mids0), int)
+            for j in range(cand.shape[1]):
+                A, B = P[e1[cand[:, j], 0]], P[e1[cand[:, j], 1]]
+                d = B - A
+                t = np.clip(np.einsum('ij,ij->i', mids0 - A, d) / np.einsum('ij,ij->i', d, d), 0, 1)
+                dist = np.linalg.norm(mids0 - (A + t[:, None] * d), axis=1)
+                better = dist < best_d
+                best_d[better], nearest[better] = dist[better], cand[better, j]
             err = np.abs(ang1[nearest] - crease_ang)
             rows.append(dict(input='fandisk', size='%gx' % size, mode=mode, tets=len(o['tets']), seconds=secs,
                              dih='%.1f / %.1f' % dih, fedges=len(fe), corners=len(o['corners']),
@@ -310,6 +377,10 @@ def main():
                   renders[('none', size0)][1], edge_angles(renders[('none', size0)][0], renders[('none', size0)][1])[0][
                       edge_angles(renders[('none', size0)][0], renders[('none', size0)][1])[1] > args.angle])],
                 svg, 'fandisk: boundary and feature lines before / after (red)')
+    none_P, none_tri = renders[('none', size0)][0], renders[('none', size0)][1]
+    e_n, a_n = edge_angles(none_P, none_tri)
+    project_png([(None, P0, tri0, crease), (None,) + renders[('angle', size0)], (None,) + renders[('vsa', size0)],
+                 (None, none_P, none_tri, e_n[a_n > args.angle])], svg.replace('.svg', '.png'))
     # ---- user polyline on the sphere ------------------------------------------
     sphere = os.path.join(SHARED, 'meshes', 'cgal_sphere.mesh')
     pl = os.path.join(args.out, 'sphere_polyline.txt')

@@ -69,6 +69,22 @@ double diagonal(const TetMesh& mesh) {
     return (hi - lo).norm();
 }
 
+// Vertices where a polyline turns by more than `angle` degrees: a 1-junction
+// vertex slides along its curve and would cut such a tip off, so they are
+// kept as corners.
+void sharp_turns(const TetMesh& mesh, const std::vector<VertexId>& chain, double angle, std::vector<VertexId>& out) {
+    const bool closed = chain.size() > 3 && chain.front() == chain.back();
+    const std::size_t n = closed ? chain.size() - 1 : chain.size();
+    const double limit = std::cos(angle * 3.14159265358979323846 / 180.0);
+    for (std::size_t i = closed ? 0 : 1; i + (closed ? 0 : 1) < n; ++i) {
+        const Vec3& p = mesh.position(chain[(i + n - 1) % n]);
+        const Vec3& q = mesh.position(chain[i]);
+        const Vec3& r = mesh.position(chain[(i + 1) % n]);
+        const Vec3 u = q - p, w = r - q;
+        if (u.norm() > 0 && w.norm() > 0 && u.dot(w) < limit * u.norm() * w.norm()) out.push_back(chain[i]);
+    }
+}
+
 FeaturePolyline to_polyline(const TetMesh& mesh, const std::vector<VertexId>& chain, Label ref) {
     FeaturePolyline p;
     p.ref = ref;
@@ -121,10 +137,12 @@ Prepared prepare_features(TetMesh& mesh, const MeshData& data, const FeatureOpti
                                   options.angle);
             }
             std::vector<Edge> open;
-            if (options.detection == FeatureDetection::Angle && options.keep_open_creases)
+            if (options.keep_open_creases)  // VSA borders are closed: the open creases are added as tagged polylines
                 open = open_creases(boundary, region, options.angle);
             const auto chains = region_border_chains(boundary, region, open);
+            std::size_t turns = out.corners.size();
             for (const auto& c : chains) {
+                sharp_turns(mesh, c, options.angle > 0 ? options.angle : 40.0, out.corners);
                 out.input_features.polylines.push_back(to_polyline(mesh, c, 0));
                 if (options.freeze_vertices) frozen.insert(frozen.end(), c.begin(), c.end());
                 if (c.front() != c.back()) {
@@ -136,9 +154,11 @@ Prepared prepare_features(TetMesh& mesh, const MeshData& data, const FeatureOpti
             LabellingStats stats;
             if (regions > 1) stats = label_imaginary_tets(mesh, boundary, region);
             if (!open.empty()) tag_polylines(open, {}, {}, out.tags);
+            turns = out.corners.size() - turns;
             notes.push_back(fmt::format("creases by {}: {} regions, {} feature polylines ({} open crease edges "
-                                        "tagged), {} imaginary critical edges split, {} imaginary tets labelled",
-                                        how, regions, chains.size(), open.size(), stats.critical_edges_split,
+                                        "tagged, {} sharp turns made corners), {} imaginary critical edges split, "
+                                        "{} imaginary tets labelled",
+                                        how, regions, chains.size(), open.size(), turns, stats.critical_edges_split,
                                         stats.tets_labelled));
         }
     }
@@ -205,6 +225,7 @@ Prepared prepare_features(TetMesh& mesh, const MeshData& data, const FeatureOpti
         const auto chains = tagged_chains(user, &ids);
         user.for_each([&](VertexId a, VertexId b, std::int32_t id) { out.tags.set(a, b, id + offset); });
         for (std::size_t c = 0; c < chains.size(); ++c) {
+            sharp_turns(mesh, chains[c], options.angle > 0 ? options.angle : 40.0, out.corners);
             out.input_features.polylines.push_back(to_polyline(mesh, chains[c], ids[c]));
             if (options.freeze_vertices) frozen.insert(frozen.end(), chains[c].begin(), chains[c].end());
         }
