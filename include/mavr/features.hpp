@@ -55,8 +55,8 @@ struct FeatureOptions {
     FeatureDetection detection = FeatureDetection::None;
     /// Angle (degrees) between the normals of two adjacent outer boundary
     /// facets above which their common edge is a crease (MMG's -ar). With VSA,
-    /// adjacent proxy regions whose border's mean normal angle is below it are
-    /// merged (0: keep every proxy region).
+    /// adjacent proxy regions whose border has fewer than 3/4 of its edges
+    /// sharper than it are merged (0: keep every proxy region).
     double angle = 40.0;
     int vsa_proxies = 0;     ///< VSA: stop at this many proxies (0: use the error bound)
     double vsa_error = 0.0;  ///< VSA: stop when the L2,1 error per unit area is below (0: default 0.02)
@@ -67,7 +67,8 @@ struct FeatureOptions {
     /// corners: kept at their exact input position.
     bool freeze_vertices = false;
     /// Crease edges that do not bound a region (an open crease dying out on a
-    /// smooth surface, angle detection) are kept as tagged polylines.
+    /// smooth surface, a sharp stretch of a merged VSA border) are kept as
+    /// tagged polylines.
     bool keep_open_creases = true;
 
     bool active() const {

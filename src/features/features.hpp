@@ -47,7 +47,7 @@ struct VsaOptions {
     double error = 0.02;     ///< stop when total L2,1 error / total area <= error
     int max_proxies = 256;
     int lloyd_iterations = 20;
-    double merge_angle = 40; ///< merge adjacent regions whose border's mean normal angle is below (0: never)
+    double merge_angle = 40; ///< merge adjacent regions whose border is not sharp at this angle (0: never)
 };
 struct VsaResult {
     std::vector<int> region;  ///< per facet, 0-based, by first facet

@@ -9,9 +9,11 @@
 //   insertion  a new proxy seeded at the worst facet of the worst region,
 //              until the proxy count or the error bound is reached
 // Every tie is broken by index, so the result is deterministic. Afterwards,
-// adjacent regions whose common border is smooth (mean normal angle across it
-// below merge_angle) are merged, smoothest first: a curved surface approximated
-// by several planar proxies is one region again, and only sharp borders stay.
+// adjacent regions whose common border is not sharp (fewer than 3/4 of its
+// edges with a normal angle above merge_angle) are merged, smoothest first: a
+// curved surface approximated by several planar proxies is one region again,
+// and only sharp borders stay (the sharp edges of a merged border are kept by
+// the caller as open creases).
 #include "features/features.hpp"
 
 #include <algorithm>
@@ -112,24 +114,27 @@ std::vector<int> merge_smooth(const OuterBoundary& b, std::vector<int> region, d
     if (merge_angle <= 0) return region;
     while (true) {
         // length-weighted mean angle over the border of every pair of regions
-        std::map<std::pair<int, int>, std::pair<double, double>> border;  // (angle * length, length)
+        struct Border { double edges = 0, sharp = 0, angle = 0; };
+        std::map<std::pair<int, int>, Border> border;
         for (std::size_t f = 0; f < b.size(); ++f)
             for (int k = 0; k < 3; ++k) {
                 const int g = b.neighbor[f][k];
                 if (g < 0 || static_cast<std::size_t>(g) < f) continue;
                 const int r = region[f], s = region[static_cast<std::size_t>(g)];
                 if (r == s) continue;
-                const double len = 1.0;  // mean over the border's edges
                 auto& acc = border[{std::min(r, s), std::max(r, s)}];
-                acc.first += b.angle(f, k) * len;
-                acc.second += len;
+                const double a = b.angle(f, k);
+                acc.edges += 1;
+                acc.sharp += a > merge_angle ? 1 : 0;
+                acc.angle += a;
             }
-        double best = merge_angle;
+        constexpr double kSharpFraction = 0.75;  // a border at least this sharp is a crease
+        std::pair<double, double> best{kSharpFraction, 0.0};
         std::pair<int, int> pick{-1, -1};
         for (const auto& [key, acc] : border) {
-            const double mean = acc.second > 0 ? acc.first / acc.second : 180.0;
-            if (mean < best) {
-                best = mean;
+            const std::pair<double, double> score{acc.sharp / acc.edges, acc.angle / acc.edges};
+            if (score < best) {
+                best = score;
                 pick = key;
             }
         }
