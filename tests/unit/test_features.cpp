@@ -23,7 +23,10 @@
 #include <filesystem>
 #include <fstream>
 #include <numbers>
+#include <cstdlib>
+#include <iterator>
 #include <set>
+#include <sys/wait.h>
 
 using namespace mavr;
 
@@ -490,4 +493,48 @@ TEST(RemeshFeatures, UserPolylineSurvivesRefinementAndFreezeKeepsItsVertices) {
                 EXPECT_TRUE(found) << data.points[v].transpose();
             }
     }
+}
+
+// ---- command line --------------------------------------------------------------
+
+namespace {
+int run_cli(const std::string& args, std::string* output) {
+    const auto log = std::filesystem::temp_directory_path() / "mavr_test_features_cli.log";
+    const int status = std::system((std::string(MAVR_BINARY) + " " + args + " > " + log.string() + " 2>&1").c_str());
+    std::ifstream in(log);
+    output->assign(std::istreambuf_iterator<char>(in), {});
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+}  // namespace
+
+TEST(FeaturesCli, MalformedFeatureFileAndRoundTrip) {
+    const auto dir = std::filesystem::temp_directory_path() / "mavr_test_features_cli";
+    std::filesystem::create_directories(dir);
+    const std::string cube = (dir / "cube.mesh").string();
+    write_mesh(cube, cube_grid(4));
+    std::ofstream(dir / "bad.txt") << "polyline 2\n0 0 0\n1 0 zero\n";
+    std::string out;
+    EXPECT_EQ(run_cli("remesh " + cube + " -o " + (dir / "o.mesh").string() + " --size 0.3 --feature-curves " +
+                          (dir / "bad.txt").string(), &out),
+              1);
+    EXPECT_NE(out.find("mavr: error: " + (dir / "bad.txt").string() + ":3"), std::string::npos) << out;
+    EXPECT_FALSE(std::filesystem::exists(dir / "o.mesh"));
+    // detected creases written, then fed back as user curves
+    const std::string creases = (dir / "creases.txt").string();
+    ASSERT_EQ(run_cli("remesh " + cube + " -o " + (dir / "a.mesh").string() +
+                          " --size 0.3 --iterations 2 --cycles 1 -q --features angle --write-features " + creases,
+                      &out),
+              0)
+        << out;
+    const FeatureSet written = read_feature_file(creases);
+    EXPECT_EQ(written.polylines.size(), 12u);
+    ASSERT_EQ(run_cli("remesh " + cube + " -o " + (dir / "b.vtu").string() +
+                          " --size 0.3 --iterations 2 --cycles 1 -q --feature-curves " + creases,
+                      &out),
+              0)
+        << out;
+    const MeshData b = read_mesh(dir / "b.vtu");
+    EXPECT_FALSE(b.edges.empty());  // VTK line cells
+    EXPECT_GE(b.corners.size(), 8u);
+    std::filesystem::remove_all(dir);
 }
