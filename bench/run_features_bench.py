@@ -165,6 +165,18 @@ def run(cmd, log):
     return time.time() - t0, (float(m.group(1)), float(m.group(2))) if m else (float('nan'), float('nan'))
 
 
+def meshcheck(tool, inp, out):
+    """(topology preserved, interface Hausdorff / diagonal) from `meshcheck compare --json`."""
+    import json
+    if not os.path.exists(tool): return '-', float('nan')
+    r = subprocess.run(['/usr/bin/python3', tool, 'compare', inp, out, '--json'], capture_output=True, text=True)
+    try:
+        d = json.loads(r.stdout)
+        return ('yes' if d['topology_preserved'] else 'NO'), float(d['hausdorff_rel_max'])
+    except Exception:
+        return 'error', float('nan')
+
+
 def project_svg(panels, path, title):
     """panels: list of (caption, P, tri, feature_edges): orthographic view, painter's algorithm."""
     W, H = 520, 440
@@ -314,6 +326,8 @@ def main():
     ap.add_argument('--tetgen', default='-pq1.2', help='TetGen switches for fandisk (default -pq1.2)')
     ap.add_argument('--angle', type=float, default=40.0)
     ap.add_argument('--sizes', default='1,2')
+    ap.add_argument('--meshcheck', default=os.path.join(HERE, '..', '..', 'shared', 'tools', 'meshcheck'),
+                    help='referee for topology and interface Hausdorff distance (skipped if missing)')
     args = ap.parse_args()
     os.makedirs(args.out, exist_ok=True)
     rows = []
@@ -361,7 +375,9 @@ def main():
                 better = dist < best_d
                 best_d[better], nearest[better] = dist[better], cand[better, j]
             err = np.abs(ang1[nearest] - crease_ang)
+            topo, haus = meshcheck(args.meshcheck, src, out)
             rows.append(dict(input='fandisk', size='%gx' % size, mode=mode, tets=len(o['tets']), seconds=secs,
+                             topo=topo, haus='%.2e' % haus,
                              dih='%.1f / %.1f' % dih, fedges=len(fe), corners=len(o['corners']),
                              h_in='%.2e' % h_in, h_sym='%.2e' % h_sym, d_surf='%.2e' % d_surface,
                              ang_med='%.1f' % np.median(err), ang_p95='%.1f' % np.percentile(err, 95)))
@@ -402,19 +418,21 @@ def main():
             fs = sample_segments(P, fe, sdiag / 4000)
             h = max(cKDTree(fs).query(lsamples)[0].max(), cKDTree(lsamples).query(fs)[0].max()) / sdiag
             exact = sum(1 for q in line if np.min(np.linalg.norm(P - q, axis=1)) == 0)
+            topo, haus = meshcheck(args.meshcheck, sphere, out)
             rows.append(dict(input='cgal_sphere + polyline', size='%gx' % size, mode='curve' + (' + freeze' if freeze else ''),
-                             tets=len(o['tets']), seconds=secs, dih='%.1f / %.1f' % dih, fedges=len(fe),
+                             tets=len(o['tets']), seconds=secs, topo=topo, haus='%.2e' % haus, dih='%.1f / %.1f' % dih, fedges=len(fe),
                              corners=len(o['corners']), h_in='%.2e' % h, h_sym='chains %d, ends at corners %s' % (comps, 'yes' if ends_ok and corners_ok else 'NO'),
                              d_surf='-', ang_med='%d/%d input vertices exact' % (exact, len(line)), ang_p95='-'))
             print(rows[-1], flush=True)
     # ---- table -----------------------------------------------------------------
-    head = ('| input | size | features | tets out | s | min/max dih | feature edges | corners | H(input creases -> output features) / diag '
+    head = ('| input | size | features | tets out | s | min/max dih | topology (meshcheck) | interface H / diag (meshcheck) '
+            '| feature edges | corners | H(input creases -> output features) / diag '
             '| symmetric H / diag | crease -> output surface / diag | crease angle error median (deg) | p95 (deg) |')
-    lines = [head, '|' + '---|' * 13]
+    lines = [head, '|' + '---|' * 15]
     for r in rows:
-        lines.append('| %s | %s | %s | %d | %.1f | %s | %d | %d | %s | %s | %s | %s | %s |' % (
-            r['input'], r['size'], r['mode'], r['tets'], r['seconds'], r['dih'], r['fedges'], r['corners'],
-            r['h_in'], r['h_sym'], r['d_surf'], r['ang_med'], r['ang_p95']))
+        lines.append('| %s | %s | %s | %d | %.1f | %s | %s | %s | %d | %d | %s | %s | %s | %s | %s |' % (
+            r['input'], r['size'], r['mode'], r['tets'], r['seconds'], r['dih'], r['topo'], r['haus'], r['fedges'],
+            r['corners'], r['h_in'], r['h_sym'], r['d_surf'], r['ang_med'], r['ang_p95']))
     table = '\n'.join(lines)
     with open(os.path.join(args.out, 'features_table.md'), 'w') as f: f.write(table + '\n')
     print(table)
