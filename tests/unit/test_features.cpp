@@ -21,6 +21,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <fstream>
 #include <numbers>
 #include <cstdlib>
@@ -34,7 +35,7 @@ namespace {
 
 /// n^3 unit cubes, 5 tets each (alternating so they conform), one material;
 /// every grid line is a mesh edge.
-MeshData cube_grid(int n, double size = 1.0) {
+MeshData cube_grid(int n, double size = 1.0, bool (*keep)(int, int, int, int) = nullptr) {
     MeshData m;
     auto id = [n](int i, int j, int k) { return static_cast<std::uint32_t>(i + (n + 1) * (j + (n + 1) * k)); };
     for (int k = 0; k <= n; ++k)
@@ -43,6 +44,7 @@ MeshData cube_grid(int n, double size = 1.0) {
     for (int k = 0; k < n; ++k)
         for (int j = 0; j < n; ++j)
             for (int i = 0; i < n; ++i) {
+                if (keep && !keep(n, i, j, k)) continue;
                 auto c = [&](int b) { return id(i + (b & 1), j + ((b >> 1) & 1), k + ((b >> 2) & 1)); };
                 const bool even = (i + j + k) % 2 == 0;
                 const std::array<std::array<int, 4>, 5> pattern =
@@ -53,7 +55,25 @@ MeshData cube_grid(int n, double size = 1.0) {
                     m.tet_labels.push_back(1);
                 }
             }
+    if (keep) {  // drop the unused grid points
+        std::vector<std::uint32_t> renumber(m.points.size(), ~0u);
+        std::vector<Vec3> points;
+        for (auto& t : m.tets)
+            for (auto& v : t) {
+                if (renumber[v] == ~0u) {
+                    renumber[v] = static_cast<std::uint32_t>(points.size());
+                    points.push_back(m.points[v]);
+                }
+                v = renumber[v];
+            }
+        m.points = std::move(points);
+    }
     return m;
+}
+
+/// An L-shaped prism: the cube without the quarter x, y > 1/2 (a concave crease).
+MeshData l_shape(int n = 4) {
+    return cube_grid(n, 1.0, [](int n, int i, int j, int) { return !(2 * i >= n && 2 * j >= n); });
 }
 
 /// A closed cylinder (radius 1, height 2, `segments` around, `rings` + 1
@@ -223,6 +243,30 @@ TEST(ImaginaryLabels, CubeCreasesBecomeOneJunctions) {
     // the output never shows the sub-labels
     const MeshData out = mesh.to_mesh_data({.keep_background = true});
     for (Label l : out.tet_labels) EXPECT_GE(l, 0);
+}
+
+TEST(ImaginaryLabels, ConcaveCreaseNeedsCriticalSplitsAndGetsNoSpuriousJunction) {
+    TetMesh mesh = with_layer(l_shape());
+    const auto boundary = features::outer_boundary(mesh);
+    const auto region = features::segment_by_angle(boundary, 40);
+    EXPECT_EQ(features::region_count(region), 8);
+    const auto stats = features::label_imaginary_tets(mesh, boundary, region);
+    EXPECT_GT(stats.critical_edges_split, 0u);  // Fig. 12: the concave crease has imaginary critical edges
+    EXPECT_TRUE(mesh.validate().ok());
+    // expected kind from the distinct facet normals around each boundary vertex
+    std::map<VertexId, std::vector<Vec3>> normals;
+    for (std::size_t f = 0; f < boundary.size(); ++f)
+        for (VertexId v : boundary.facets[f]) {
+            auto& ns = normals[v];
+            if (std::none_of(ns.begin(), ns.end(), [&](const Vec3& n) { return n.dot(boundary.normal[f]) > 0.999; }))
+                ns.push_back(boundary.normal[f]);
+        }
+    const auto kinds = classify_all(mesh);
+    for (const auto& [v, ns] : normals) {
+        // 1 plane: surface vertex, 2: on a crease (convex or concave), 3: a corner
+        const VertexKind expected = ns.size() == 1 ? VertexKind::Surface : ns.size() == 2 ? VertexKind::Feature : VertexKind::Corner;
+        EXPECT_EQ(kinds[v.index()], expected) << "vertex at " << mesh.position(v).transpose();
+    }
 }
 
 // ---- user polylines ----------------------------------------------------------
