@@ -73,6 +73,9 @@ struct LabellingStats {
     std::size_t critical_edges_split = 0;
     std::size_t tets_labelled = 0;
     std::size_t tets_unreached = 0;  ///< imaginary tets left with label 0 (not connected to a facet)
+    /// Outer boundary vertices whose imaginary labels are not exactly the
+    /// regions of their facets (a spurious junction; 0 expected).
+    std::size_t spurious_vertices = 0;
 };
 /// Splits the imaginary critical edges (both ends on the outer boundary, only
 /// imaginary tets around) and labels every imaginary tet with the region of

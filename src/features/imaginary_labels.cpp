@@ -150,6 +150,14 @@ LabellingStats label_imaginary_tets(TetMesh& mesh, const OuterBoundary& boundary
             ++stats.tets_unreached;
         }
     });
+    // Check: around every outer boundary vertex, the imaginary labels must be
+    // exactly the regions of its facets (one more would be a false junction).
+    std::vector<Label> labels;
+    for (const auto& [v, regions] : vertex_regions) {
+        mesh.vertex_labels(v, labels);
+        const auto imaginary = std::count_if(labels.begin(), labels.end(), [](Label l) { return is_imaginary_label(l); });
+        if (static_cast<std::size_t>(imaginary) != regions.size()) ++stats.spurious_vertices;
+    }
     return stats;
 }
 

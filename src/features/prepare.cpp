@@ -157,9 +157,9 @@ Prepared prepare_features(TetMesh& mesh, const MeshData& data, const FeatureOpti
             turns = out.corners.size() - turns;
             notes.push_back(fmt::format("creases by {}: {} regions, {} feature polylines ({} open crease edges "
                                         "tagged, {} sharp turns made corners), {} imaginary critical edges split, "
-                                        "{} imaginary tets labelled",
+                                        "{} imaginary tets labelled, {} boundary vertices with a spurious label",
                                         how, regions, chains.size(), open.size(), turns, stats.critical_edges_split,
-                                        stats.tets_labelled));
+                                        stats.tets_labelled, stats.spurious_vertices));
         }
     }
 

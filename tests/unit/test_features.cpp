@@ -212,6 +212,7 @@ TEST(ImaginaryLabels, CubeCreasesBecomeOneJunctions) {
     const auto region = features::segment_by_angle(boundary, 40);
     const auto stats = features::label_imaginary_tets(mesh, boundary, region);
     EXPECT_EQ(stats.tets_unreached, 0u);
+    EXPECT_EQ(stats.spurious_vertices, 0u);
     EXPECT_TRUE(mesh.validate().ok());
     std::set<Label> imaginary;
     mesh.for_each_tet([&](TetId t) {
@@ -252,6 +253,7 @@ TEST(ImaginaryLabels, ConcaveCreaseNeedsCriticalSplitsAndGetsNoSpuriousJunction)
     EXPECT_EQ(features::region_count(region), 8);
     const auto stats = features::label_imaginary_tets(mesh, boundary, region);
     EXPECT_GT(stats.critical_edges_split, 0u);  // Fig. 12: the concave crease has imaginary critical edges
+    EXPECT_EQ(stats.spurious_vertices, 0u);
     EXPECT_TRUE(mesh.validate().ok());
     // expected kind from the distinct facet normals around each boundary vertex
     std::map<VertexId, std::vector<Vec3>> normals;
