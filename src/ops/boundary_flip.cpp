@@ -38,7 +38,7 @@ double triangulate_side(OpContext& ctx, const Side& side, VertexId a, VertexId b
     const auto& r = side.polygon;
     const int n = static_cast<int>(r.size());
     if (n < 3 || n > kMaxEdgeRemovalRing) return -1.0;
-    const bool dummy = side.label < 0, material = side.label > 0;
+    const bool dummy = is_dummy_label(side.label), material = side.label > 0;  // imaginary sub-labels are < -1
     auto tet_quality = [&](VertexId v0, VertexId v1, VertexId v2, VertexId v3) {
         if (dummy) return 1.0;
         const double q = min_sin_dihedral(mesh.position(v0), mesh.position(v1), mesh.position(v2), mesh.position(v3));

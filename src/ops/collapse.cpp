@@ -188,7 +188,7 @@ CollapseFailure check_placement(OpContext& ctx, const VertexStar& moving, const 
         return true;
     };
     for (const auto& nt : plan.new_tets)
-        if (nt.label >= 0 && !check_tet(nt.v, nt.label)) return CollapseFailure::InvertedTet;
+        if (!is_dummy_label(nt.label) && !check_tet(nt.v, nt.label)) return CollapseFailure::InvertedTet;  // imaginary sub-labels are < -1
     for (TetId t : staying.ball) {
         if (mesh.is_dummy(t) || in_shell(t)) continue;
         if (ctx.is_material(t)) old_quality = std::min(old_quality, min_sin_dihedral(mesh.corners(t)));
@@ -214,8 +214,8 @@ CollapseFailure collapse_edge(OpContext& ctx, VertexId a, VertexId b, const Coll
         return CollapseFailure::Exclusion;
     VertexStar* pa = &ctx.scratch[0];
     VertexStar* pb = &ctx.scratch[1];
-    build_star(mesh, a, *pa);
-    build_star(mesh, b, *pb);
+    build_star(mesh, a, *pa, ctx.tags);
+    build_star(mesh, b, *pb, ctx.tags);
     CollapseKind kind = collapse_kind(mesh, *pa, ctx.kind(a), *pb, ctx.kind(b));
     if (kind == CollapseKind::Impossible) return CollapseFailure::Exclusion;
     if (kind == CollapseKind::OntoA) {  // normalise: a is the vertex that disappears
@@ -253,7 +253,14 @@ CollapseFailure collapse_edge(OpContext& ctx, VertexId a, VertexId b, const Coll
         const CollapseFailure f = check_placement(ctx, *moving, *staying, shell, p, midpoint, options);
         if (f == CollapseFailure::None) {
             apply_cavity(mesh, ctx.plan);
-            mesh.remove_vertex(moving->v);
+            const VertexId gone = moving->v, kept = staying->v;
+            if (ctx.tags && !ctx.tags->empty())  // tagged edges (gone, x) become (kept, x); (gone, kept) disappears
+                for (const auto& n : moving->neighbors)
+                    if (n.tag != 0) {
+                        ctx.tags->erase(gone, n.w);
+                        if (n.w != kept) ctx.tags->set(kept, n.w, n.tag);
+                    }
+            mesh.remove_vertex(gone);
             mesh.set_position(staying->v, p);
             if (survivor) *survivor = staying->v;
             return CollapseFailure::None;
