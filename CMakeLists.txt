@@ -33,6 +33,7 @@ add_subdirectory(src/image)
 add_subdirectory(src/report)
 add_subdirectory(src/ops)
 add_subdirectory(src/remesh)
+add_subdirectory(src/sizing)
 
 # TetGen (Debian libtet1.5-dev, built with TETLIBRARY): the imaginary layer.
 find_library(TETGEN_LIBRARY tet REQUIRED)

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include <array>
+#include <functional>
 #include <map>
 #include <optional>
 #include <string>
@@ -46,8 +47,16 @@ struct TopologySignature {
 
 TopologySignature topology_signature(const MeshData& mesh);
 
+/// meshcheck's verdict: same labels, interfaces, 1-junction polylines,
+/// corners and non-manifold faces (feature_edges is an edge count, which
+/// changes with the resolution, not a topological invariant).
+bool same_topology(const TopologySignature& a, const TopologySignature& b);
+
 struct QualityReportOptions {
     std::optional<double> target_edge_length;
+    /// A spatially varying target (a sizing field): also report the fraction
+    /// of edges within [4/5, 4/3] of the target at their midpoint.
+    std::function<double(const Vec3&)> sizing;
 };
 
 struct QualityReport {
@@ -63,6 +72,7 @@ struct QualityReport {
     double edge_length_min = 0, edge_length_mean = 0, edge_length_max = 0;
     std::optional<double> target_edge_length;
     std::optional<double> edges_within_target;   ///< fraction in [4/5, 4/3] of the target
+    std::optional<double> edges_within_local_target;  ///< same, of the sizing field at the midpoint
     TopologySignature signature;
 };
 

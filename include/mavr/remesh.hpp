@@ -8,6 +8,7 @@
 
 #include <functional>
 #include <iosfwd>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -19,6 +20,9 @@ enum class ProjectionMode { Auto, Pss, Hpss, None };
 /// Target edge length at a point (the paper's sizing field; section 4.7).
 using SizingFunction = std::function<double(const Vec3&)>;
 
+struct SizingSpec;  // mavr/sizing.hpp
+struct SizingStats;
+
 struct RemeshOptions {
     double target_edge_length = 0.0;  ///< uniform target l (used when no sizing function)
     /// When > 0, the uniform target is this times l_0, the mean edge length of
@@ -26,6 +30,16 @@ struct RemeshOptions {
     /// on the mesh the remesher builds anyway.
     double relative_size = 0.0;
     SizingFunction sizing;            ///< spatially varying target; overrides the uniform one
+    /// A sizing field to build in the preprocess (mavr/sizing.hpp) on the
+    /// reference (or the input): distance field, user fields, gradation. Used
+    /// when `sizing` is empty; its uniform base defaults to the uniform target.
+    std::shared_ptr<const SizingSpec> sizing_spec;
+    /// Sessions: the original input. When set, the MLS model of the
+    /// interfaces, the 1-junction curves, l_0 (relative sizes) and the sizing
+    /// field come from it instead of from `input` (a previous output), so a
+    /// coarse-then-fine sequence recovers the original's detail. Must outlive
+    /// the call.
+    const MeshData* reference = nullptr;
     int iterations = 5;               ///< split/collapse/flip/smooth iterations
     int cycles = 3;                   ///< extra flip+smooth cycles
     /// Quality bound (degrees): collapses and moves may lower the local minimum
@@ -55,6 +69,8 @@ struct RemeshSummary {
     double target_edge_length = 0.0;  ///< the uniform target actually used
     std::string imaginary_layer;  ///< what happened to the imaginary layer
     std::string projection;       ///< which MLS projection was used
+    SizingFunction sizing;        ///< the target actually used (uniform or field)
+    std::shared_ptr<const SizingStats> sizing_stats;  ///< when a sizing field was built
     double seconds = 0.0;
 };
 

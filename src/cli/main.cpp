@@ -9,16 +9,21 @@
 #include <mavr/io.hpp>
 #include <mavr/quality.hpp>
 #include <mavr/remesh.hpp>
+#include <mavr/sizing.hpp>
 
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
 #include <chrono>
+#include <cmath>
+#include <filesystem>
 #include <iostream>
 #include <new>
 
 namespace mavr::cli {
 namespace {
+
+namespace fs = std::filesystem;
 
 struct ReportOutputs {
     std::string json, svg;
@@ -79,13 +84,36 @@ struct ConvertCommand {
 };
 
 // ---- remesh ----------------------------------------------------------------
+/// Output name of step k (1-based) of n: the name itself for one step, else
+/// "stem.stepK.ext" (out.mesh -> out.step1.mesh, out.step2.mesh, ...).
+std::string step_output_name(const std::string& output, int k, int n) {
+    if (n == 1) return output;
+    const fs::path p(output);
+    return (p.parent_path() / fmt::format("{}.step{}{}", p.stem().string(), k, p.extension().string())).string();
+}
+
+std::string signature_difference(const TopologySignature& a, const TopologySignature& b) {
+    std::string d;
+    auto add = [&](const std::string& s) { d += (d.empty() ? "" : "; ") + s; };
+    if (a.labels != b.labels) add("materials");
+    if (a.interfaces != b.interfaces) add("interfaces");
+    if (a.polylines != b.polylines) add("1-junction curves");
+    if (a.corners != b.corners) add(fmt::format("corners {} vs {}", a.corners, b.corners));
+    if (a.nonmanifold_faces != b.nonmanifold_faces) add("non-manifold faces");
+    return d;
+}
+
 struct RemeshCommand {
-    std::string input, output;
-    double size = 0.0, size_rel = 0.0;
+    std::string input, output, reference;
+    std::vector<double> sizes, sizes_rel;
     RemeshOptions options;
     std::string projection = "auto";
     std::string labels;
     bool keep_imaginary = false, no_layer = false, no_slivers = false, quiet = false;
+    // sizing fields (mavr/sizing.hpp)
+    SizingSpec spec;
+    std::string label_sizes, sizing_image;
+    std::vector<std::string> sizing_sol, regions;
     ImageInputOptions image;
     ReportOutputs outputs;
 
@@ -93,13 +121,45 @@ struct RemeshCommand {
         auto* app = root.add_subcommand("remesh", "Remesh to a target edge length, preserving every material, interface, "
                                                   "1-junction curve and corner");
         app->add_option("input", input, "Tet mesh or label image")->required();
-        app->add_option("-o,--output", output, "Output mesh (.mesh .meshb .vtu .msh)")->required();
-        auto* abs = app->add_option("--size", size, "Target edge length (absolute, in the mesh's units)")
-                        ->check(CLI::PositiveNumber);
-        auto* rel = app->add_option("--size-rel", size_rel,
-                                    "Target edge length relative to the mean input boundary edge length (the paper's s)")
-                        ->check(CLI::PositiveNumber);
+        app->add_option("-o,--output", output,
+                        "Output mesh (.mesh .meshb .vtu .msh); with a list of sizes either one name (written as "
+                        "NAME.step1.EXT, NAME.step2.EXT, ...) or one name per step, comma separated")
+            ->required();
+        auto* abs = app->add_option("--size", sizes,
+                                    "Target edge length (absolute, in the mesh's units); a list 4,2,1 runs a session, "
+                                    "each step from the previous output with the input as reference")
+                        ->delimiter(',');
+        auto* rel = app->add_option("--size-rel", sizes_rel,
+                                    "Target edge length relative to the mean input boundary edge length (the paper's "
+                                    "s); a list runs a session")
+                        ->delimiter(',');
         abs->excludes(rel);
+        app->add_option("--reference", reference,
+                        "The original input (mesh or image) when INPUT is a previous output: the interface model, the "
+                        "1-junction curves, l0 and the sizing field come from it");
+        auto* sb = app->add_option("--size-boundary", spec.boundary, "Adaptive: edge length l_B at the interfaces");
+        auto* sv = app->add_option("--size-volume", spec.volume,
+                                   "Adaptive: edge length l_V farthest from the interfaces (distance field)");
+        auto* sbr = app->add_option("--size-boundary-rel", spec.boundary_rel, "Adaptive: l_B = S * l0 (Table 3's s_B)");
+        auto* svr = app->add_option("--size-volume-rel", spec.volume_rel, "Adaptive: l_V = S * l_B (Table 3's s_V)");
+        for (auto* o : {sb, sv, sbr, svr}) o->excludes(abs)->excludes(rel);
+        sb->excludes(sbr);
+        sv->excludes(svr);
+        app->add_option("--distance-grid", spec.distance_grid,
+                        "Sizing grid: cells along the longest side of the enlarged bounding box (default 64)");
+        app->add_option("--label-size", label_sizes, "Per-material edge length, e.g. 3=0.5,7=2");
+        app->add_option("--sizing-image", sizing_image,
+                        "Edge length as a scalar image (.inr .nii .nrrd .mha ...), physical coordinates, trilinear");
+        app->add_option("--sizing-sol", sizing_sol,
+                        "Edge length per vertex of a background tet mesh: MESH SOL (Medit .sol, SolAtVertices, one "
+                        "scalar), interpolated in its tets")
+            ->expected(2);
+        app->add_option("--size-region", regions,
+                        "Region with its own edge length: box:x0,y0,z0,x1,y1,z1=h or sphere:cx,cy,cz,r=h (repeatable)")
+            ->expected(1)
+            ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+        app->add_option("--gradation", spec.gradation,
+                        "Limit size growth: h(y) <= h(x) + (G-1)|x-y| (MMG's hgrad, e.g. 1.3); default off");
         app->add_option("--iterations", options.iterations, "Split/collapse/flip/smooth iterations (default 5)")
             ->check(CLI::NonNegativeNumber);
         app->add_option("--cycles", options.cycles, "Flip+smooth cycles after the iterations (default 3)")
@@ -125,11 +185,47 @@ struct RemeshCommand {
     }
 
     void run() {
-        if (size <= 0 && size_rel <= 0) throw Error("remesh: give a target edge length with --size L or --size-rel S");
-        mesh_format_from_path(output);  // fail on a bad output name before working
-        const MeshData mesh = load_input(input, image);
-        options.target_edge_length = size;
-        options.relative_size = size_rel;
+        for (double s : sizes)
+            if (!(s > 0) || !std::isfinite(s)) throw Error(fmt::format("--size: the size must be positive (got {})", s));
+        for (double s : sizes_rel)
+            if (!(s > 0) || !std::isfinite(s)) throw Error(fmt::format("--size-rel: the size must be positive (got {})", s));
+        if (!label_sizes.empty()) spec.label_sizes = parse_label_sizes(label_sizes);
+        for (const auto& r : regions) spec.regions.push_back(parse_sizing_region(r));
+        spec.validate();
+        const bool fields = spec.has_distance() || spec.has_user_fields() || !sizing_image.empty() || !sizing_sol.empty();
+        if (sizes.empty() && sizes_rel.empty() && !fields)
+            throw Error("remesh: give a target edge length with --size L or --size-rel S (or a sizing field)");
+        const int steps = static_cast<int>(std::max<std::size_t>(1, std::max(sizes.size(), sizes_rel.size())));
+        // output names, checked before working
+        std::vector<std::string> names;
+        if (output.find(',') != std::string::npos) {
+            names = split_list(output);
+            if (static_cast<int>(names.size()) != steps)
+                throw Error(fmt::format("-o: {} output names for {} steps", names.size(), steps));
+        } else {
+            for (int k = 1; k <= steps; ++k) names.push_back(step_output_name(output, k, steps));
+        }
+        for (const auto& n : names) mesh_format_from_path(n);
+
+        if (!sizing_image.empty()) {
+            spec.image = read_scalar_image(sizing_image);
+            spec.image_name = sizing_image;
+        }
+        if (!sizing_sol.empty()) {
+            BackgroundSizing bg;
+            bg.mesh = read_mesh(sizing_sol[0]);
+            bg.values = read_medit_sol(sizing_sol[1], bg.mesh.points.size());
+            bg.name = sizing_sol[1];
+            spec.background = std::move(bg);
+        }
+        spec.validate();
+
+        const MeshData original = load_input(input, image);
+        MeshData reference_data;
+        if (!reference.empty()) reference_data = load_input(reference, image);
+        const MeshData& reference_mesh = reference.empty() ? original : reference_data;
+        const TopologySignature reference_signature = topology_signature(reference_mesh);
+
         options.projection = projection == "pss"    ? ProjectionMode::Pss
                              : projection == "hpss" ? ProjectionMode::Hpss
                              : projection == "none" ? ProjectionMode::None
@@ -138,14 +234,61 @@ struct RemeshCommand {
         options.imaginary_layer = !no_layer;
         options.sliver_removal = !no_slivers;
         if (!quiet) options.progress = &std::cerr;
-        const RemeshResult result = remesh(mesh, options, {.keep_imaginary = keep_imaginary});
-        write_mesh(output, result.mesh);
-        const QualityReport report = quality_report(result.mesh, {.target_edge_length = result.summary.target_edge_length});
-        if (!quiet)
-            std::cerr << fmt::format("mavr: wrote {} ({} tets, dihedral [{:.1f}, {:.1f}], {} inverted, {:.2f} s)\n",
-                                     output, report.tets, report.dihedral_min, report.dihedral_max,
-                                     report.inverted_or_flat, result.summary.seconds);
-        outputs.write(report, output);
+        if (spec.needs_grid()) options.sizing_spec = std::make_shared<const SizingSpec>(spec);
+
+        MeshData previous;
+        bool topology_ok = true;
+        for (int k = 0; k < steps; ++k) {
+            options.target_edge_length = sizes.empty() ? 0.0 : sizes[k];
+            options.relative_size = sizes_rel.empty() ? 0.0 : sizes_rel[k];
+            // step 1 from the input (with the user's reference, if any); later steps from the previous output
+            options.reference = !reference.empty() || k > 0 ? &reference_mesh : nullptr;
+            if (!quiet && steps > 1)
+                std::cerr << fmt::format("mavr: step {}/{}: {} {}\n", k + 1, steps, sizes.empty() ? "--size-rel" : "--size",
+                                         sizes.empty() ? sizes_rel[k] : sizes[k]);
+            const RemeshResult result = remesh(k == 0 ? original : previous, options, {.keep_imaginary = keep_imaginary});
+            write_mesh(names[k], result.mesh);
+            QualityReportOptions qo;
+            if (result.summary.sizing_stats) qo.sizing = result.summary.sizing;
+            else qo.target_edge_length = result.summary.target_edge_length;
+            const QualityReport report = quality_report(result.mesh, qo);
+            const std::string diff = same_topology(report.signature, reference_signature)
+                                         ? std::string()
+                                         : signature_difference(report.signature, reference_signature);
+            topology_ok = topology_ok && diff.empty();
+            if (!quiet) {
+                const double within = report.edges_within_local_target ? *report.edges_within_local_target
+                                      : report.edges_within_target   ? *report.edges_within_target
+                                                                     : 0.0;
+                std::cerr << fmt::format("mavr: wrote {} ({} tets, dihedral [{:.1f}, {:.1f}], {} inverted, {:.1f}% edges "
+                                         "within [4/5, 4/3] of the {}target, {:.2f} s)\n",
+                                         names[k], report.tets, report.dihedral_min, report.dihedral_max,
+                                         report.inverted_or_flat, 100.0 * within,
+                                         result.summary.sizing_stats ? "local " : "", result.summary.seconds);
+                std::cerr << (diff.empty() ? fmt::format("mavr: topology: equal to the {}'s\n",
+                                                         reference.empty() ? "input" : "reference")
+                                           : fmt::format("mavr: topology: DIFFERS from the {}'s ({})\n",
+                                                         reference.empty() ? "input" : "reference", diff));
+            }
+            if (k + 1 == steps) outputs.write(report, names[k]);
+            else previous = result.mesh;
+        }
+        if (!topology_ok && !quiet) std::cerr << "mavr: warning: the topology changed in at least one step\n";
+    }
+
+    static std::vector<std::string> split_list(const std::string& text) {
+        std::vector<std::string> parts;
+        std::string cur;
+        for (char c : text) {
+            if (c == ',') {
+                parts.push_back(cur);
+                cur.clear();
+            } else {
+                cur += c;
+            }
+        }
+        parts.push_back(cur);
+        return parts;
     }
 };
 

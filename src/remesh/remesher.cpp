@@ -18,6 +18,7 @@
 #include "remesh/sliver_removal.hpp"
 
 #include <mavr/remesh.hpp>
+#include <mavr/sizing.hpp>
 #include <mavr/tet_mesh.hpp>
 
 #include <fmt/format.h>
@@ -26,6 +27,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <map>
+#include <memory>
 #include <ostream>
 #include <queue>
 
@@ -180,8 +183,9 @@ std::vector<BoundaryFacet> boundary_facets(const TetMesh& mesh) {
     return facets;
 }
 
-FeatureCurves feature_curves(const TetMesh& mesh) {
-    FeatureCurves curves;
+/// Calls f(S(e), p, q) for every 1-junction edge e = (p, q) of the mesh.
+template <class F>
+void for_each_feature_segment(const TetMesh& mesh, F&& f) {
     VertexStar star;
     std::vector<Label> labels;
     mesh.for_each_vertex([&](VertexId v) {
@@ -192,11 +196,89 @@ FeatureCurves feature_curves(const TetMesh& mesh) {
             labels.clear();
             for (std::size_t k = 0; k < star.labels.size(); ++k)
                 if (n.label_mask & (1u << k)) labels.push_back(star.labels[k]);
-            curves.add_segment(labels, mesh.position(v), mesh.position(n.w));
+            f(labels, mesh.position(v), mesh.position(n.w));
         }
+    });
+}
+
+FeatureCurves feature_curves(const TetMesh& mesh) {
+    FeatureCurves curves;
+    for_each_feature_segment(mesh, [&](const std::vector<Label>& labels, const Vec3& p, const Vec3& q) {
+        curves.add_segment(labels, p, q);
     });
     curves.finalize();
     return curves;
+}
+
+// ---- sessions: the models of the reference (the original input) -------------
+// The reference and the mesh being remeshed may name the outside differently
+// (the dummy, -1, or the imaginary layer, 0): the reference's junctions and
+// interfaces with the outside are filed under every name the current mesh
+// uses. Junctions and interfaces of the outside alone (the imaginary hull)
+// are the current mesh's own.
+
+std::vector<Label> outside_merged(std::vector<Label> labels) {
+    for (Label& l : labels) l = std::max(l, Label{0});
+    std::sort(labels.begin(), labels.end());
+    labels.erase(std::unique(labels.begin(), labels.end()), labels.end());
+    return labels;
+}
+
+FeatureCurves reference_feature_curves(const TetMesh& reference, const TetMesh& mesh) {
+    FeatureCurves curves;
+    std::map<std::vector<Label>, std::vector<std::vector<Label>>> current;  // merged -> the mesh's sets
+    for_each_feature_segment(mesh, [&](const std::vector<Label>& labels, const Vec3& p, const Vec3& q) {
+        if (labels.back() <= 0) {
+            curves.add_segment(labels, p, q);
+            return;
+        }
+        auto& sets = current[outside_merged(labels)];
+        if (std::find(sets.begin(), sets.end(), labels) == sets.end()) sets.push_back(labels);
+    });
+    for_each_feature_segment(reference, [&](const std::vector<Label>& labels, const Vec3& p, const Vec3& q) {
+        if (labels.back() <= 0) return;
+        const auto it = current.find(outside_merged(labels));
+        if (it == current.end()) {
+            curves.add_segment(labels, p, q);
+            return;
+        }
+        for (const auto& l : it->second) curves.add_segment(l, p, q);
+    });
+    curves.finalize();
+    return curves;
+}
+
+MlsModel reference_mls(const TetMesh& reference, const TetMesh& mesh, const MlsOptions& options) {
+    const std::size_t offset = reference.vertex_capacity();
+    std::vector<Vec3> points(offset + mesh.vertex_capacity());
+    for (std::size_t v = 0; v < offset; ++v) points[v] = reference.position(VertexId(v));
+    for (std::size_t v = 0; v < mesh.vertex_capacity(); ++v) points[offset + v] = mesh.position(VertexId(v));
+    std::vector<BoundaryFacet> facets;
+    std::vector<InterfaceKey> current;
+    for (BoundaryFacet f : boundary_facets(mesh)) {
+        current.push_back(f.key);
+        if (f.key.hi > 0) continue;
+        for (auto& v : f.v) v += static_cast<std::uint32_t>(offset);
+        facets.push_back(f);
+    }
+    std::sort(current.begin(), current.end());
+    current.erase(std::unique(current.begin(), current.end()), current.end());
+    for (const BoundaryFacet& f : boundary_facets(reference)) {
+        if (f.key.hi <= 0) continue;
+        bool filed = false;
+        if (f.key.lo <= 0)
+            for (Label outside : {kDummyLabel, kBackground}) {
+                const InterfaceKey k{outside, f.key.hi};
+                if (std::binary_search(current.begin(), current.end(), k)) {
+                    BoundaryFacet g = f;
+                    g.key = k;
+                    facets.push_back(g);
+                    filed = true;
+                }
+            }
+        if (!filed) facets.push_back(f);
+    }
+    return MlsModel::build(points, facets, options);
 }
 
 const char* projection_name(Projection p) {
@@ -245,7 +327,7 @@ double mean_boundary_edge_length(const MeshData& data) {
 
 RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const RemeshOutputOptions& output) {
     const auto t0 = Clock::now();
-    if (!options.sizing && !(options.target_edge_length > 0) && !(options.relative_size > 0))
+    if (!options.sizing && !options.sizing_spec && !(options.target_edge_length > 0) && !(options.relative_size > 0))
         throw Error(fmt::format("remesh: the target edge length must be positive (got {})", options.target_edge_length));
     if (options.iterations < 0 || options.cycles < 0) throw Error("remesh: iterations and cycles must be >= 0");
     Progress progress(options.progress);
@@ -268,11 +350,18 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
     if (options.protect_boundaries)
         for (auto& k : kinds)
             if (k != VertexKind::Volume) k = VertexKind::Corner;
-    std::vector<Vec3> points(mesh.vertex_capacity());
-    for (std::size_t v = 0; v < points.size(); ++v) points[v] = mesh.position(VertexId(v));
-    const MlsModel mls = MlsModel::build(points, boundary_facets(mesh), {.projection = options.projection});
+    // Sessions: the models (MLS, curves, l_0, sizing) come from the original input.
+    std::optional<TetMesh> reference_mesh;
+    if (options.reference) reference_mesh.emplace(TetMesh::from_mesh_data(*options.reference));
+    const TetMesh& model = reference_mesh ? *reference_mesh : mesh;
+    const MlsModel mls = [&] {
+        if (reference_mesh) return reference_mls(*reference_mesh, mesh, {.projection = options.projection});
+        std::vector<Vec3> points(mesh.vertex_capacity());
+        for (std::size_t v = 0; v < points.size(); ++v) points[v] = mesh.position(VertexId(v));
+        return MlsModel::build(points, boundary_facets(mesh), {.projection = options.projection});
+    }();
     summary.projection = projection_name(mls.projection());
-    const FeatureCurves curves = feature_curves(mesh);
+    const FeatureCurves curves = reference_mesh ? reference_feature_curves(*reference_mesh, mesh) : feature_curves(mesh);
     {
         std::size_t count[4] = {0, 0, 0, 0};
         for (std::size_t v = 0; v < kinds.size(); ++v)
@@ -284,12 +373,32 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
                       seconds_since(t0));
     }
 
-    const double uniform = options.relative_size > 0 ? options.relative_size * mean_interface_edge_length(mesh)
+    const double uniform = options.relative_size > 0 ? options.relative_size * mean_interface_edge_length(model)
                                                      : options.target_edge_length;
     summary.target_edge_length = uniform;
+    SizingFunction target = options.sizing;
+    if (!target && options.sizing_spec && options.sizing_spec->needs_grid()) {
+        SizingSpec spec = *options.sizing_spec;
+        if (!spec.has_distance() && !(spec.uniform > 0) && !(spec.uniform_rel > 0)) spec.uniform = uniform;
+        const SizingField field = SizingField::build(model, spec);
+        const SizingStats& s = field.stats();
+        progress.line("sizing: {}x{}x{} grid, sizes [{:.4g}, {:.4g}]{}, {:.2f} s", s.nodes[0], s.nodes[1], s.nodes[2],
+                      s.min_size, s.max_size,
+                      spec.has_distance() ? fmt::format(", distance field l_B {:.4g} l_V {:.4g} from {} facets in {:.2f} s",
+                                                        s.boundary, s.volume, s.interface_facets, s.distance_seconds)
+                                          : std::string(),
+                      s.seconds);
+        summary.sizing_stats = std::make_shared<SizingStats>(s);
+        target = field.function();
+    }
+    if (!target) {
+        if (!(uniform > 0)) throw Error(fmt::format("remesh: the target edge length must be positive (got {})", uniform));
+        target = [uniform](const Vec3&) { return uniform; };
+    }
+    summary.sizing = target;
     ops::OpContext ctx{.mesh = mesh,
                        .kinds = kinds,
-                       .target = options.sizing ? options.sizing : [uniform](const Vec3&) { return uniform; },
+                       .target = target,
                        .editable_label = {},
                        .mls = &mls,
                        .curves = &curves,

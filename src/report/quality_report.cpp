@@ -81,8 +81,9 @@ private:
 
 class EdgeLengths final : public report::EdgeSink {
 public:
-    EdgeLengths(const std::vector<Vec3>& points, std::optional<double> target)
-        : points_(points), target_(target) {}
+    EdgeLengths(const std::vector<Vec3>& points, std::optional<double> target,
+                const std::function<double(const Vec3&)>* sizing = nullptr)
+        : points_(points), target_(target), sizing_(sizing && *sizing ? sizing : nullptr) {}
 
     void edge(std::uint32_t u, std::uint32_t v) override {
         const Vec3& p = points_[u];
@@ -97,6 +98,10 @@ public:
             const double r = len / *target_;
             if (r >= 0.8 && r <= 4.0 / 3.0) ++within_;
         }
+        if (sizing_) {
+            const double r = len / (*sizing_)(0.5 * (p + q));
+            if (r >= 0.8 && r <= 4.0 / 3.0) ++within_local_;
+        }
     }
 
     void store(QualityReport& r) const {
@@ -105,11 +110,14 @@ public:
         r.edge_length_max = max_;
         r.edge_length_mean = sum_.value() / static_cast<double>(count_);
         if (target_) r.edges_within_target = static_cast<double>(within_) / static_cast<double>(count_);
+        if (sizing_) r.edges_within_local_target = static_cast<double>(within_local_) / static_cast<double>(count_);
     }
 
 private:
     const std::vector<Vec3>& points_;
     std::optional<double> target_;
+    const std::function<double(const Vec3&)>* sizing_ = nullptr;
+    std::size_t within_local_ = 0;
     double min_ = std::numeric_limits<double>::infinity();
     double max_ = -std::numeric_limits<double>::infinity();
     Sum sum_;
@@ -193,7 +201,7 @@ QualityReport quality_report(const MeshData& mesh, const QualityReportOptions& o
     }
     elements.store(r);
 
-    EdgeLengths lengths(mesh.points, r.target_edge_length);
+    EdgeLengths lengths(mesh.points, r.target_edge_length, &options.sizing);
     auto scan = report::scan_complex(mesh, labels, &lengths);
     lengths.store(r);
     r.vertices = scan.vertices;

@@ -103,6 +103,9 @@ void append_quality(std::string& out, const QualityReport& r) {
     if (r.target_edge_length && r.edges_within_target)
         out += fmt::format("  target {:.6g}: {:.1f}% of the edges within [4/5, 4/3] of it\n",
                            *r.target_edge_length, 100.0 * *r.edges_within_target);
+    if (r.edges_within_local_target)
+        out += fmt::format("  sizing field: {:.1f}% of the edges within [4/5, 4/3] of the local target\n",
+                           100.0 * *r.edges_within_local_target);
     out += fmt::format("inverted or flat tets: {}\n", r.inverted_or_flat);
 }
 
@@ -158,6 +161,7 @@ nlohmann::json to_json(const QualityReport& r) {
     };
     if (r.target_edge_length) j["target_edge_length"] = *r.target_edge_length;
     if (r.edges_within_target) j["edges_within_4/5_4/3_of_target"] = *r.edges_within_target;
+    if (r.edges_within_local_target) j["edges_within_4/5_4/3_of_local_target"] = *r.edges_within_local_target;
     return j;
 }
 

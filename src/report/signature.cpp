@@ -528,4 +528,9 @@ TopologySignature topology_signature(const MeshData& mesh) {
     return report::scan_complex(mesh, labels, nullptr).signature;
 }
 
+bool same_topology(const TopologySignature& a, const TopologySignature& b) {
+    return a.labels == b.labels && a.interfaces == b.interfaces && a.polylines == b.polylines &&
+           a.corners == b.corners && a.nonmanifold_faces == b.nonmanifold_faces;
+}
+
 }  // namespace mavr
