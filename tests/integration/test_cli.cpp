@@ -236,3 +236,82 @@ TEST(RemeshCli, LabelsOptionLeavesTheOtherMaterialsUntouched) {
     EXPECT_NE(tets_of(a, 2), tets_of(b, 2));
     EXPECT_TRUE(meshcheck("compare " + in.string() + " " + out.string())["topology_preserved"].get<bool>());
 }
+
+// ---- sizing fields and sessions (issue 4) ---------------------------------------
+
+namespace {
+int count_of(const std::string& text, const std::string& part) {
+    int n = 0;
+    for (auto k = text.find(part); k != std::string::npos; k = text.find(part, k + 1)) ++n;
+    return n;
+}
+}  // namespace
+
+TEST(SizingCli, SessionKeepsTheOriginalsTopologyAtEveryStep) {
+    REQUIRE_SHARED();
+    const fs::path dir = temp_dir();
+    const fs::path in = kShared / "data/meshes/cleaver_spheres.mesh", out = dir / "session.mesh";
+    const CommandResult r = run(kMavr + " remesh " + in.string() + " -o " + out.string() + " --size-rel 4,2,1");
+    ASSERT_EQ(r.status, 0) << r.out;
+    EXPECT_EQ(count_of(r.out, "mavr: topology: equal to the input's"), 3) << r.out;
+    for (int k = 1; k <= 3; ++k) {
+        const fs::path step = dir / ("session.step" + std::to_string(k) + ".mesh");
+        ASSERT_TRUE(fs::exists(step)) << step;
+        const auto verdict = meshcheck("compare " + in.string() + " " + step.string());
+        EXPECT_TRUE(verdict["topology_preserved"].get<bool>()) << "step " << k << " "
+                                                               << verdict["signature_differences"].dump();
+    }
+    // one more step by hand from the last output, with the original as reference
+    const fs::path again = dir / "again.mesh";
+    const CommandResult r2 = run(kMavr + " remesh " + (dir / "session.step3.mesh").string() + " -o " + again.string() +
+                                 " --size-rel 1.5 --reference " + in.string());
+    ASSERT_EQ(r2.status, 0) << r2.out;
+    EXPECT_EQ(count_of(r2.out, "mavr: topology: equal to the reference's"), 1) << r2.out;
+    EXPECT_TRUE(meshcheck("compare " + in.string() + " " + again.string())["topology_preserved"].get<bool>());
+}
+
+TEST(SizingCli, GradedMeshHasFewerTetsAndReportsTheLocalTarget) {
+    REQUIRE_SHARED();
+    const fs::path dir = temp_dir();
+    const fs::path in = kShared / "data/meshes/cgal_sphere.mesh";
+    const fs::path uniform = dir / "uniform.mesh", graded = dir / "graded.mesh", rep = dir / "graded.json";
+    ASSERT_EQ(run(kMavr + " remesh " + in.string() + " -o " + uniform.string() + " --size-rel 1 -q").status, 0);
+    const CommandResult r = run(kMavr + " remesh " + in.string() + " -o " + graded.string() +
+                                " --size-boundary-rel 1 --size-volume-rel 8 --gradation 1.5 --report " + rep.string());
+    ASSERT_EQ(r.status, 0) << r.out;
+    EXPECT_NE(r.out.find("of the local target"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("distance field"), std::string::npos) << r.out;
+    EXPECT_LT(mavr::read_mesh(graded).tets.size(), mavr::read_mesh(uniform).tets.size() / 2);
+    std::ifstream f(rep);
+    const auto report = nlohmann::json::parse(f);
+    EXPECT_TRUE(report.contains("edges_within_4/5_4/3_of_local_target")) << report.dump();
+    EXPECT_TRUE(meshcheck("compare " + in.string() + " " + graded.string())["topology_preserved"].get<bool>());
+}
+
+TEST(SizingCli, BadSizingInputsAreClearErrors) {
+    REQUIRE_SHARED();
+    const fs::path dir = temp_dir();
+    const std::string in = (kShared / "data/meshes/cleaver_spheres.mesh").string();
+    const std::string out = (dir / "never.mesh").string();
+    std::ofstream(dir / "neg.sol") << "MeshVersionFormatted 2\nDimension 3\nSolAtVertices\n1\n1 1\n-2\nEnd\n";
+    const std::pair<std::string, std::string> cases[] = {
+        {"--size 1 --label-size 9=1", "label 9 is not a material"},
+        {"--size 1 --label-size 2=-0.5", "-0.5"},
+        {"--size 1 --label-size 2=0", "positive"},
+        {"--size 1 --size-region sphere:0,0,0,1=nan", "nan"},
+        {"--size-boundary 1", "--size-volume"},
+        {"--size 1 --gradation 0.2", "--gradation"},
+        {"--size 1 --sizing-image " + (dir / "missing.inr").string(), "missing.inr"},
+        {"--size 1 --sizing-sol " + in + " " + (dir / "neg.sol").string(), "neg.sol"},
+        {"--size 1 --reference " + (dir / "nothere.mesh").string(), "nothere.mesh"},
+        {"--size 1,2 -o " + out + ",b.mesh,c.mesh", "3 output names for 2 steps"},
+    };
+    for (const auto& [args, part] : cases) {
+        const bool own_output = args.find(" -o ") != std::string::npos;
+        const CommandResult r = run(kMavr + " remesh " + in + (own_output ? "" : " -o " + out) + " " + args);
+        EXPECT_EQ(r.status, 1) << args << "\n" << r.out;
+        EXPECT_NE(r.out.find("mavr: error:"), std::string::npos) << args << "\n" << r.out;
+        EXPECT_NE(r.out.find(part), std::string::npos) << args << "\n" << r.out;
+    }
+    EXPECT_FALSE(fs::exists(out));
+}
