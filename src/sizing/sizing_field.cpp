@@ -145,8 +145,16 @@ double mean_edge_length(const TetMesh& mesh) {
     return total / static_cast<double>(edges.size());
 }
 
-/// Unsigned distance from every node to the facets (AABB tree, each query
-/// hinted with the previous node's closest point).
+/// Unsigned distance from every node to the facets.
+///
+/// Nodes of the cells the facets' boxes touch (the band around the surface)
+/// get their exact closest facet from CGAL's AABB tree (each query hinted
+/// with the previous band node's answer). Every other node takes, among the
+/// closest facets of its 26 neighbours, the nearest one (exact point-triangle
+/// distance), propagated by forward and backward raster sweeps (twice): a
+/// closest-feature distance transform. It is exact wherever a node's closest
+/// facet is also a neighbour's, which holds except near the medial axis,
+/// where it can only overestimate by a fraction of a cell.
 std::vector<double> distances(const GridGeometry& g, const std::vector<std::array<Vec3, 3>>& facets) {
     using K = CGAL::Simple_cartesian<double>;
     using Triangle = K::Triangle_3;
@@ -160,18 +168,83 @@ std::vector<double> distances(const GridGeometry& g, const std::vector<std::arra
         if (!t.is_degenerate()) triangles.push_back(t);
     }
     if (triangles.empty()) throw Error("sizing: the mesh has no interface facet to measure distances from");
+    const std::size_t n_nodes = g.size();
+    constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
+    std::vector<std::uint32_t> closest(n_nodes, kNone);
+    std::vector<double> d2(n_nodes, kInf);
+
+    // the band: nodes of the cells each facet's box touches
+    std::vector<char> band(n_nodes, 0);
+    for (const Triangle& t : triangles) {
+        const auto box = t.bbox();
+        int i0[3], i1[3];
+        for (int a = 0; a < 3; ++a) {
+            i0[a] = std::clamp(static_cast<int>(std::floor((box.min(a) - g.origin[a]) / g.cell)), 0, g.dims[a] - 1);
+            i1[a] = std::clamp(static_cast<int>(std::ceil((box.max(a) - g.origin[a]) / g.cell)), 0, g.dims[a] - 1);
+        }
+        for (int k = i0[2]; k <= i1[2]; ++k)
+            for (int j = i0[1]; j <= i1[1]; ++j)
+                for (int i = i0[0]; i <= i1[0]; ++i) band[g.index(i, j, k)] = 1;
+    }
     Tree tree(triangles.begin(), triangles.end());
     tree.build();
-    std::vector<double> d(g.size());
     std::optional<Tree::Point_and_primitive_id> hint;
-    for (int k = 0; k < g.dims[2]; ++k)
-        for (int j = 0; j < g.dims[1]; ++j)
-            for (int i = 0; i < g.dims[0]; ++i) {
-                const Vec3 p = g.origin + g.cell * Vec3(i, j, k);
-                const K::Point_3 q(p.x(), p.y(), p.z());
-                hint = hint ? tree.closest_point_and_primitive(q, *hint) : tree.closest_point_and_primitive(q);
-                d[g.index(i, j, k)] = std::sqrt(CGAL::squared_distance(q, hint->first));
+    for (std::size_t n = 0; n < n_nodes; ++n) {
+        if (!band[n]) continue;
+        const Vec3 p = g.position(n);
+        const K::Point_3 q(p.x(), p.y(), p.z());
+        hint = hint ? tree.closest_point_and_primitive(q, *hint) : tree.closest_point_and_primitive(q);
+        closest[n] = static_cast<std::uint32_t>(hint->second - triangles.cbegin());
+        d2[n] = CGAL::squared_distance(q, hint->first);
+    }
+
+    // closest-facet propagation: forward sweeps look at the 13 neighbours
+    // before the node in raster order, backward sweeps at the 13 after it
+    std::vector<std::array<int, 3>> before;
+    for (int dk = -1; dk <= 1; ++dk)
+        for (int dj = -1; dj <= 1; ++dj)
+            for (int di = -1; di <= 1; ++di)
+                if (dk < 0 || (dk == 0 && (dj < 0 || (dj == 0 && di < 0)))) before.push_back({di, dj, dk});
+    std::vector<std::ptrdiff_t> step;  // linear offsets of `before`
+    for (const auto& o : before)
+        step.push_back(o[0] + static_cast<std::ptrdiff_t>(g.dims[0]) * (o[1] + static_cast<std::ptrdiff_t>(g.dims[1]) * o[2]));
+    auto relax = [&](int i, int j, int k, int sign) {
+        const std::size_t n = g.index(i, j, k);
+        if (band[n]) return;
+        const bool border = i == 0 || j == 0 || k == 0 || i == g.dims[0] - 1 || j == g.dims[1] - 1 || k == g.dims[2] - 1;
+        std::uint32_t tried[4] = {closest[n], kNone, kNone, kNone};
+        int ntried = 1;
+        std::optional<K::Point_3> q;
+        for (std::size_t m = 0; m < before.size(); ++m) {
+            if (border) {
+                const auto& o = before[m];
+                const int a = i + sign * o[0], b = j + sign * o[1], c = k + sign * o[2];
+                if (a < 0 || b < 0 || c < 0 || a >= g.dims[0] || b >= g.dims[1] || c >= g.dims[2]) continue;
             }
+            const std::uint32_t f = closest[static_cast<std::size_t>(static_cast<std::ptrdiff_t>(n) + sign * step[m])];
+            if (f == kNone || std::find(tried, tried + ntried, f) != tried + ntried) continue;
+            if (ntried < 4) tried[ntried++] = f;
+            if (!q) {
+                const Vec3 p = g.origin + g.cell * Vec3(i, j, k);
+                q.emplace(p.x(), p.y(), p.z());
+            }
+            const double e = CGAL::squared_distance(*q, triangles[f]);
+            if (e < d2[n]) {
+                d2[n] = e;
+                closest[n] = f;
+            }
+        }
+    };
+    for (int round = 0; round < 2; ++round) {
+        for (int k = 0; k < g.dims[2]; ++k)
+            for (int j = 0; j < g.dims[1]; ++j)
+                for (int i = 0; i < g.dims[0]; ++i) relax(i, j, k, +1);
+        for (int k = g.dims[2] - 1; k >= 0; --k)
+            for (int j = g.dims[1] - 1; j >= 0; --j)
+                for (int i = g.dims[0] - 1; i >= 0; --i) relax(i, j, k, -1);
+    }
+    std::vector<double> d(n_nodes);
+    for (std::size_t n = 0; n < n_nodes; ++n) d[n] = std::sqrt(d2[n]);
     return d;
 }
 
