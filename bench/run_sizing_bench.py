@@ -6,6 +6,7 @@ For every input (meshes as they are; images through `mavr convert IMAGE naive.me
 
   uniform   mavr remesh IN --size-rel sB                                   (l = l_B = sB * l0)
   graded    mavr remesh IN --size-boundary-rel sB --size-volume-rel 8      (l_V = 8 l_B)
+  graded G  the same with --gradation G (default G = 1.5, --gradations)
   session   mavr remesh IN --size-rel 4sB,2sB,sB   (each step from the previous output, IN as reference)
   direct    mavr remesh IN --size-rel 4sB  and  2sB (the uniform run is the direct run at sB)
 
@@ -146,11 +147,16 @@ def bench_input(args, path, work):
     graded = one("graded", ["--size-boundary-rel", f"{sb:g}", "--size-volume-rel", f"{args.volume_rel:g}",
                             "--distance-grid", str(args.grid)], lb)
     rows.append(graded)
-    if lb and graded.get("tets") and uni.get("tets"):
-        graded["tets_ratio"] = graded["tets"] / uni["tets"]
-        if uni.get("hausdorff") and graded.get("hausdorff"):
-            graded["hausdorff_ratio"] = graded["hausdorff"] / uni["hausdorff"]
-        graded["dihedral_delta"] = graded["dihedral_min"] - uni["dihedral_min"]
+    for g in args.gradations:
+        rows.append(one(f"graded G{g:g}", ["--size-boundary-rel", f"{sb:g}", "--size-volume-rel",
+                                           f"{args.volume_rel:g}", "--distance-grid", str(args.grid),
+                                           "--gradation", f"{g:g}"], lb))
+    for r in rows[1:]:
+        if r.get("tets") and uni.get("tets"):
+            r["tets_ratio"] = r["tets"] / uni["tets"]
+            if uni.get("hausdorff") and r.get("hausdorff"):
+                r["hausdorff_ratio"] = r["hausdorff"] / uni["hausdorff"]
+            r["dihedral_delta"] = r["dihedral_min"] - uni["dihedral_min"]
 
     if args.session:
         sizes = [4 * sb, 2 * sb, sb]
@@ -223,6 +229,8 @@ def main():
     ap.add_argument("--image-sb", type=float, default=2.0)
     ap.add_argument("--volume-rel", type=float, default=8.0)
     ap.add_argument("--grid", type=int, default=64)
+    ap.add_argument("--gradations", type=lambda t: [float(x) for x in t.split(",") if x], default=[1.5],
+                    help="extra graded runs with --gradation G (comma list, empty for none)")
     ap.add_argument("--iterations", type=int, default=5)
     ap.add_argument("--liver-downsample", type=int, default=3)
     ap.add_argument("--no-session", dest="session", action="store_false")
