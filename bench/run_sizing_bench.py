@@ -144,10 +144,13 @@ def bench_input(args, path, work):
     uni = one("uniform", ["--size-rel", f"{sb:g}"])
     rows.append(uni)
     lb = uni.get("l")
-    graded = one("graded", ["--size-boundary-rel", f"{sb:g}", "--size-volume-rel", f"{args.volume_rel:g}",
+    if not args.graded:
+        graded = None
+    else:
+        graded = one("graded", ["--size-boundary-rel", f"{sb:g}", "--size-volume-rel", f"{args.volume_rel:g}",
                             "--distance-grid", str(args.grid)], lb)
-    rows.append(graded)
-    for g in args.gradations:
+        rows.append(graded)
+    for g in (args.gradations if args.graded else []):
         rows.append(one(f"graded G{g:g}", ["--size-boundary-rel", f"{sb:g}", "--size-volume-rel",
                                            f"{args.volume_rel:g}", "--distance-grid", str(args.grid),
                                            "--gradation", f"{g:g}"], lb))
@@ -234,6 +237,7 @@ def main():
     ap.add_argument("--iterations", type=int, default=5)
     ap.add_argument("--liver-downsample", type=int, default=3)
     ap.add_argument("--no-session", dest="session", action="store_false")
+    ap.add_argument("--no-graded", dest="graded", action="store_false", help="uniform and session runs only")
     ap.add_argument("--timeout", type=float, default=3600)
     ap.add_argument("--workdir")
     ap.add_argument("--json", help="write all rows to this file")

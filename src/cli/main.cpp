@@ -10,11 +10,14 @@
 #include <mavr/quality.hpp>
 #include <mavr/remesh.hpp>
 #include <mavr/sizing.hpp>
+#include <mavr/tet_mesh.hpp>
 
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
+#include <optional>
 #include <cmath>
 #include <filesystem>
 #include <iostream>
@@ -109,7 +112,7 @@ struct RemeshCommand {
     RemeshOptions options;
     std::string projection = "auto";
     std::string labels;
-    bool keep_imaginary = false, no_layer = false, no_slivers = false, quiet = false;
+    bool keep_imaginary = false, no_layer = false, no_slivers = false, quiet = false, session_layer = false;
     // sizing fields (mavr/sizing.hpp)
     SizingSpec spec;
     std::string label_sizes, sizing_image;
@@ -178,6 +181,9 @@ struct RemeshCommand {
         app->add_flag("--keep-imaginary", keep_imaginary, "Also write the background (label 0, imaginary) tets");
         app->add_flag("--no-imaginary-layer", no_layer,
                       "Do not add the imaginary layer around inputs that do not fill their convex hull");
+        app->add_flag("--session-imaginary-layer", session_layer,
+                      "Sessions (--reference, size lists): always build the imaginary layer (by default a step from a "
+                      "previous output first runs without it and is redone with it if the topology changes)");
         app->add_flag("-q,--quiet", quiet, "No progress on stderr");
         image.add_to(*app);
         outputs.add_to(*app);
@@ -246,15 +252,58 @@ struct RemeshCommand {
             if (!quiet && steps > 1)
                 std::cerr << fmt::format("mavr: step {}/{}: {} {}\n", k + 1, steps, sizes.empty() ? "--size-rel" : "--size",
                                          sizes.empty() ? sizes_rel[k] : sizes[k]);
-            const RemeshResult result = remesh(k == 0 ? original : previous, options, {.keep_imaginary = keep_imaginary});
+            const MeshData& step_input = k == 0 ? original : previous;
+            struct Step {
+                RemeshResult result;
+                QualityReport report;
+                std::string diff;
+            };
+            auto run_step = [&](bool layer) {
+                RemeshOptions o = options;
+                o.imaginary_layer = layer;
+                Step st{remesh(step_input, o, {.keep_imaginary = keep_imaginary}), {}, {}};
+                QualityReportOptions qo;
+                if (st.result.summary.sizing_stats) qo.sizing = st.result.summary.sizing;
+                else qo.target_edge_length = st.result.summary.target_edge_length;
+                st.report = quality_report(st.result.mesh, qo);
+                if (!same_topology(st.report.signature, reference_signature))
+                    st.diff = signature_difference(st.report.signature, reference_signature);
+                return st;
+            };
+            // A step from a previous output (no label-0 tets) first runs without the
+            // imaginary layer: a layer built on the coarse boundary holds flat tets
+            // that block the moves projecting the refined boundary onto the original's
+            // MLS surface. If that changes the topology or leaves a complex that
+            // cannot be rebuilt, the step is redone with the layer.
+            const bool try_without_layer =
+                options.reference && options.imaginary_layer && !session_layer &&
+                std::none_of(step_input.tet_labels.begin(), step_input.tet_labels.end(), [](Label l) { return l == 0; });
+            std::optional<Step> step;
+            if (try_without_layer) {
+                std::string why;
+                try {
+                    step = run_step(false);
+                    if (!step->diff.empty()) why = "the topology changed (" + step->diff + ")";
+                    else TetMesh::from_mesh_data(step->result.mesh);
+                } catch (const Error& e) {
+                    why = e.what();
+                }
+                if (!why.empty()) {
+                    if (!quiet)
+                        std::cerr << fmt::format("mavr: without the imaginary layer {}; step redone with it\n", why);
+                    step.reset();
+                }
+            }
+            if (!step) step = run_step(options.imaginary_layer);
+            const RemeshResult& result = step->result;
+            const QualityReport& report = step->report;
+            const std::string& diff = step->diff;
             write_mesh(names[k], result.mesh);
-            QualityReportOptions qo;
-            if (result.summary.sizing_stats) qo.sizing = result.summary.sizing;
-            else qo.target_edge_length = result.summary.target_edge_length;
-            const QualityReport report = quality_report(result.mesh, qo);
-            const std::string diff = same_topology(report.signature, reference_signature)
-                                         ? std::string()
-                                         : signature_difference(report.signature, reference_signature);
+            // later steps keep the interface model the first step resolved from the input
+            if (k == 0 && options.projection == ProjectionMode::Auto)
+                options.projection = result.summary.projection == "PSS"           ? ProjectionMode::Pss
+                                     : result.summary.projection == "Hermite PSS" ? ProjectionMode::Hpss
+                                                                                  : options.projection;
             topology_ok = topology_ok && diff.empty();
             if (!quiet) {
                 const double within = report.edges_within_local_target ? *report.edges_within_local_target

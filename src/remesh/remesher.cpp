@@ -278,7 +278,18 @@ MlsModel reference_mls(const TetMesh& reference, const TetMesh& mesh, const MlsO
             }
         if (!filed) facets.push_back(f);
     }
-    return MlsModel::build(points, facets, options);
+    // Auto: voxel staircase or smooth, judged on the reference's interfaces
+    // between two materials when it has any (a box-shaped outer boundary is
+    // axis-aligned for smooth inputs too, e.g. t16), else on all of them.
+    MlsOptions o = options;
+    if (o.projection == Projection::Auto) {
+        std::vector<BoundaryFacet> judged, inner;
+        for (const BoundaryFacet& f : facets)
+            if (f.key.hi > 0) (f.key.lo > 0 ? inner : judged).push_back(f);
+        if (!inner.empty()) judged = std::move(inner);
+        o.projection = is_voxel_staircase(points, judged) ? Projection::Pss : Projection::Hpss;
+    }
+    return MlsModel::build(points, facets, o);
 }
 
 const char* projection_name(Projection p) {
@@ -337,16 +348,7 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
 
     // Preprocess: imaginary layer, closed complex, feature complex, models.
     MeshData data = input;
-    // Sessions: a layer built on the previous (coarse) boundary holds flat
-    // tets against it that block the outward moves projecting the refined
-    // boundary back onto the original's MLS surface (measured: cgal_sphere
-    // 4 -> 2 -> 1, Hausdorff 2.6e-2 with the layer, 8.4e-3 without, 8.7e-3
-    // for a direct run); the dummy vertex alone closes the complex.
-    const bool session_step = options.reference != nullptr &&
-                              std::none_of(data.tet_labels.begin(), data.tet_labels.end(), [](Label l) { return l == 0; });
-    if (options.imaginary_layer && session_step) {
-        summary.imaginary_layer = "not built: session step (the reference's models drive the boundary)";
-    } else if (options.imaginary_layer) {
+    if (options.imaginary_layer) {
         const ImaginaryLayerResult layer = add_imaginary_layer(data);
         summary.imaginary_layer = layer.already_present ? "present in the input (kept)"
                                   : layer.built ? fmt::format("built ({} tets)", layer.tets_added)
