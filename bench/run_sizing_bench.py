@@ -72,8 +72,17 @@ def resolve(name):
 
 
 def parse_progress(stderr):
-    """Per-remesh totals ('done: ... in X s') and distance-field times."""
-    done = [float(x) for x in re.findall(r"^done: \d+ -> \d+ tets in ([0-9.]+) s", stderr, re.M)]
+    """Per-output remeshing seconds and distance-field times. A session step
+    redone with the imaginary layer counts both of its runs ('done: ... in X s'
+    lines before its 'mavr: wrote' line)."""
+    done, pending = [], 0.0
+    for line in stderr.splitlines():
+        m = re.match(r"^done: \d+ -> \d+ tets in ([0-9.]+) s", line)
+        if m:
+            pending += float(m.group(1))
+        elif line.startswith("mavr: wrote "):
+            done.append(pending)
+            pending = 0.0
     dist = [(float(a), float(b)) for a, b in
             re.findall(r"^sizing: .*distance field .* in ([0-9.]+) s, ([0-9.]+) s$", stderr, re.M)]
     return done, dist
