@@ -244,7 +244,14 @@ std::vector<double> distances(const GridGeometry& g, const std::vector<std::arra
                 for (int i = g.dims[0] - 1; i >= 0; --i) relax(i, j, k, -1);
     }
     std::vector<double> d(n_nodes);
-    for (std::size_t n = 0; n < n_nodes; ++n) d[n] = std::sqrt(d2[n]);
+    for (std::size_t n = 0; n < n_nodes; ++n) {
+        if (closest[n] == kNone) {  // not reached by the sweeps (cannot happen with a band; kept exact anyway)
+            const Vec3 p = g.position(n);
+            const K::Point_3 q(p.x(), p.y(), p.z());
+            d2[n] = CGAL::squared_distance(q, tree.closest_point(q));
+        }
+        d[n] = std::sqrt(d2[n]);
+    }
     return d;
 }
 

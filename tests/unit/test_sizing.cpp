@@ -17,6 +17,8 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
+#include <map>
 #include <set>
 
 namespace fs = std::filesystem;
@@ -125,6 +127,27 @@ void expect_error(F&& f, const std::string& part) {
 const auto left_half = [](const Vec3& x) { return x.x() < 0.35; };
 const auto right_half = [](const Vec3& x) { return x.x() > 0.65; };
 
+/// Closest point of triangle abc to p (Ericson, Real-Time Collision Detection 5.1.5).
+Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
+    const Vec3 ab = b - a, ac = c - a, ap = p - a;
+    const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+    if (d1 <= 0 && d2 <= 0) return a;
+    const Vec3 bp = p - b;
+    const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+    if (d3 >= 0 && d4 <= d3) return b;
+    const double vc = d1 * d4 - d3 * d2;
+    if (vc <= 0 && d1 >= 0 && d3 <= 0) return a + d1 / (d1 - d3) * ab;
+    const Vec3 cp = p - c;
+    const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+    if (d6 >= 0 && d5 <= d6) return c;
+    const double vb = d5 * d2 - d1 * d6;
+    if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + d2 / (d2 - d6) * ac;
+    const double va = d3 * d6 - d5 * d4;
+    if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return b + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c - b);
+    const double denom = 1.0 / (va + vb + vc);
+    return a + ab * (vb * denom) + ac * (vc * denom);
+}
+
 }  // namespace
 
 // ---- the distance field ----------------------------------------------------
@@ -203,6 +226,44 @@ TEST(DistanceField, AdaptiveRemeshIsFineAtTheBoundaryAndCoarseInside) {
     const QualityReport q = quality_report(r.mesh, qo);
     ASSERT_TRUE(q.edges_within_local_target);
     EXPECT_GT(*q.edges_within_local_target, 0.5);
+}
+
+TEST(DistanceField, MatchesTheBruteForceDistanceOnCurvedInterfaces) {
+    // a voxelised ball (label 2) in a box (label 1): a staircase interface and the outer boundary
+    const MeshData m = box_mesh(10, 1.0, [](const Vec3& c) {
+        return (c - Vec3(0.45, 0.5, 0.55)).norm() < 0.3 ? Label{2} : Label{1};
+    });
+    std::vector<std::array<Vec3, 3>> facets;  // interface facets, by brute force over the tet faces
+    {
+        std::map<std::array<std::uint32_t, 3>, std::vector<Label>> faces;
+        for (std::size_t t = 0; t < m.tets.size(); ++t)
+            for (int i = 0; i < 4; ++i) {
+                std::array<std::uint32_t, 3> f;
+                for (int k = 0, n = 0; k < 4; ++k)
+                    if (k != i) f[n++] = m.tets[t][k];
+                std::sort(f.begin(), f.end());
+                faces[f].push_back(m.tet_labels[t]);
+            }
+        for (const auto& [f, ls] : faces)
+            if (ls.size() == 1 || ls[0] != ls[1]) facets.push_back({m.points[f[0]], m.points[f[1]], m.points[f[2]]});
+    }
+    SizingSpec spec;
+    spec.boundary = 0.05;
+    spec.volume = 0.4;
+    spec.distance_grid = 24;
+    const SizingField f = SizingField::build(m, spec);
+    const double dmax = f.stats().distance_max;
+    double worst = 0;
+    for (int k = 0; k < f.nodes()[2]; ++k)
+        for (int j = 0; j < f.nodes()[1]; ++j)
+            for (int i = 0; i < f.nodes()[0]; ++i) {
+                const Vec3 p = f.node_position(i, j, k);
+                double d = std::numeric_limits<double>::infinity();
+                for (const auto& t : facets) d = std::min(d, (p - closest_on_triangle(p, t[0], t[1], t[2])).norm());
+                const double D = std::min(1.0, d / dmax);
+                worst = std::max(worst, std::abs(f.distance()[f.index(i, j, k)] - D) * dmax);
+            }
+    EXPECT_LT(worst, 0.05 * f.cell()) << "cell " << f.cell();
 }
 
 // ---- gradation ----------------------------------------------------------------
