@@ -3,6 +3,7 @@
 // Every failure the user can cause (bad file, bad option, impossible request)
 // ends with one line "mavr: error: ..." naming the file, line or value, and a
 // non-zero exit code; outputs are written atomically.
+#include "cli/cleanup_options.hpp"
 #include "cli/input.hpp"
 #include "io/atomic_file.hpp"
 
@@ -34,8 +35,13 @@ struct ReportOutputs {
         app.add_option("--report", json, "Write the quality and topology report as JSON to this file");
         app.add_option("--svg", svg, "Write the dihedral-angle and radius-ratio histograms as an SVG picture");
     }
-    void write(const QualityReport& report, const std::string& title) const {
-        if (!json.empty()) io::write_text_atomically(json, to_json(report).dump(1) + "\n");
+    /// `cleanup`: the clean-up report, written under "cleanup" when not null.
+    void write(const QualityReport& report, const std::string& title, const nlohmann::json& cleanup = nullptr) const {
+        if (!json.empty()) {
+            nlohmann::json j = to_json(report);
+            if (!cleanup.is_null()) j["cleanup"] = cleanup;
+            io::write_text_atomically(json, j.dump(1) + "\n");
+        }
         if (!svg.empty()) io::write_text_atomically(svg, to_svg(report, title));
     }
 };
@@ -71,16 +77,18 @@ struct InfoCommand {
 struct ConvertCommand {
     std::string input, output;
     ImageInputOptions image;
+    CleanupCliOptions cleanup;
 
     void add_to(CLI::App& root) {
         auto* app = root.add_subcommand("convert", "Convert between mesh formats, or mesh a label image (naive 5-tet mesh)");
         app->add_option("input", input, "Tet mesh or label image")->required();
         app->add_option("output", output, "Output mesh (.mesh .meshb .vtu .msh); background tets are kept")->required();
         image.add_to(*app);
+        cleanup.add_to(*app, false);
         app->callback([this] { run(); });
     }
     void run() const {
-        const MeshData mesh = load_input(input, image);
+        const MeshData mesh = load_clean_input(input, image, cleanup, {}, &std::cerr).mesh;
         write_mesh(output, mesh);
         std::cerr << fmt::format("mavr: wrote {} ({} vertices, {} tets)\n", output, mesh.points.size(), mesh.tets.size());
     }
@@ -118,6 +126,7 @@ struct RemeshCommand {
     std::string label_sizes, sizing_image;
     std::vector<std::string> sizing_sol, regions;
     ImageInputOptions image;
+    CleanupCliOptions cleanup;
     ReportOutputs outputs;
 
     void add_to(CLI::App& root) {
@@ -168,8 +177,11 @@ struct RemeshCommand {
         app->add_option("--cycles", options.cycles, "Flip+smooth cycles after the iterations (default 3)")
             ->check(CLI::NonNegativeNumber);
         app->add_option("--min-angle", options.min_angle,
-"Quality bound in degrees (default 20): collapses and moves may lower the local minimum dihedral "
-                        "angle only while it stays above it; sliver removal treats every tet below it")
+"Quality bound in degrees (default 25): collapses and moves may lower the local minimum dihedral "
+                        "angle only while it stays above it")
+            ->check(CLI::Range(0.0, 70.0));
+        app->add_option("--sliver-angle", options.sliver_angle,
+                        "Sliver removal improves every tet whose minimum dihedral angle is below this (degrees, default 30)")
             ->check(CLI::Range(0.0, 70.0));
         app->add_flag("--no-sliver-removal", no_slivers, "Skip the final sliver removal");
         app->add_option("--projection", projection,
@@ -186,6 +198,7 @@ struct RemeshCommand {
                       "previous output first runs without it and is redone with it if the topology changes)");
         app->add_flag("-q,--quiet", quiet, "No progress on stderr");
         image.add_to(*app);
+        cleanup.add_to(*app, true);
         outputs.add_to(*app);
         app->callback([this] { run(); });
     }
@@ -226,7 +239,10 @@ struct RemeshCommand {
         }
         spec.validate();
 
-        const MeshData original = load_input(input, image);
+        const CleanInput cleaned =
+            load_clean_input(input, image, cleanup, {sizes.empty() ? 0.0 : sizes.back(), sizes_rel.empty() ? 0.0 : sizes_rel.back()},
+                             quiet ? nullptr : &std::cerr);
+        const MeshData& original = cleaned.mesh;  // the clean-up, if asked, is the new original
         MeshData reference_data;
         if (!reference.empty()) reference_data = load_input(reference, image);
         const MeshData& reference_mesh = reference.empty() ? original : reference_data;
@@ -319,7 +335,7 @@ struct RemeshCommand {
                                            : fmt::format("mavr: topology: DIFFERS from the {}'s ({})\n",
                                                          reference.empty() ? "input" : "reference", diff));
             }
-            if (k + 1 == steps) outputs.write(report, names[k]);
+            if (k + 1 == steps) outputs.write(report, names[k], cleaned.json());
             else previous = result.mesh;
         }
         if (!topology_ok && !quiet) std::cerr << "mavr: warning: the topology changed in at least one step\n";

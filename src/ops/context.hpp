@@ -3,6 +3,7 @@
 // the geometric models vertices are projected on.
 #pragma once
 
+#include "ops/cavity.hpp"
 #include "remesh/feature_complex.hpp"
 
 #include <mavr/tet_mesh.hpp>
@@ -21,7 +22,7 @@ namespace mavr::ops {
 struct QualityBounds {
     /// A collapse or smoothing move that lowers the local minimum quality is
     /// still accepted while the result stays above this; the driver sets it
-    /// to sin(--min-angle) (default 20 degrees).
+    /// to sin(--min-angle) (default 25 degrees).
     double acceptable = 0.342;
     /// A flip must improve the local minimum by at least this much.
     double flip_gain = 1e-3;
@@ -39,6 +40,8 @@ struct OpContext {
     QualityBounds quality;
     /// Scratch stars reused by the operations (their buffers grow once).
     VertexStar scratch[2];
+    /// The cavity plan reused by the operations.
+    CavityPlan plan;
 
     VertexKind kind(VertexId v) const { return kinds[v.index()]; }
     void set_kind(VertexId v, VertexKind k) {

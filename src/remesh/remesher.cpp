@@ -9,6 +9,7 @@
 #include "geometry/feature_curves.hpp"
 #include "geometry/mls.hpp"
 #include "geometry/tet_shape.hpp"
+#include "ops/boundary_flip.hpp"
 #include "ops/collapse.hpp"
 #include "ops/flip.hpp"
 #include "ops/smooth.hpp"
@@ -67,6 +68,7 @@ std::size_t split_long_edges(ops::OpContext& ctx, const RemeshOptions& options) 
             queue.push({ratio(a, b), a, b});
     });
     std::size_t splits = 0;
+    std::vector<TetId> ball;
     std::vector<VertexId> ring;
     while (!queue.empty()) {
         const auto [key, a, b] = queue.top();
@@ -74,14 +76,35 @@ std::size_t split_long_edges(ops::OpContext& ctx, const RemeshOptions& options) 
         if (!mesh.is_alive(a) || !mesh.is_alive(b)) continue;
         const TetId t = mesh.find_edge(a, b);
         if (!t.valid()) continue;
+        // An edge from the material band into the imaginary region is split
+        // one target length from its band end: one split seeds the band at the
+        // right size instead of halving the edge down to the material
+        // (section 3.2.1: imaginary tets only have to stay valid).
+        const bool into_imaginary = near[a.index()] != near[b.index()];
+        const double length = (mesh.position(a) - mesh.position(b)).norm();
+        const double from_a = into_imaginary ? std::min(0.5, ctx.target_at(mesh.position(a), mesh.position(b)) / length) : 0.5;
         VertexId m;
-        if (ops::split_edge(ctx, a, b, t, {.protect_boundaries = options.protect_boundaries}, &m) !=
-            ops::SplitFailure::None)
+        if (ops::split_edge(ctx, a, b, t,
+                            {.protect_boundaries = options.protect_boundaries,
+                             .position = near[a.index()] || !into_imaginary ? from_a : 1.0 - from_a},
+                            &m) != ops::SplitFailure::None)
             continue;
         ++splits;
-        mesh.vertex_neighbors(m, ring);
+        // The new edges are candidates under the same rule: edges of the
+        // material band (one end on a material tet). The imaginary region is
+        // refined only where it touches the material, not flooded.
+        mesh.vertex_ball(m, ball);
+        if (near.size() <= m.index()) near.resize(mesh.vertex_capacity(), false);
+        near[m.index()] = std::any_of(ball.begin(), ball.end(), [&](TetId u) { return mesh.label(u) > 0; });
+        ring.clear();
+        for (TetId u : ball)
+            for (VertexId w : mesh.vertices(u))
+                if (w != m) ring.push_back(w);
+        std::sort(ring.begin(), ring.end());
+        ring.erase(std::unique(ring.begin(), ring.end()), ring.end());
         for (VertexId w : ring)
-            if (is_real_edge(mesh, m, w) && ctx.too_long(mesh.position(m), mesh.position(w)))
+            if (is_real_edge(mesh, m, w) && (near[m.index()] || near[w.index()]) &&
+                ctx.too_long(mesh.position(m), mesh.position(w)))
                 queue.push({ratio(m, w), std::min(m, w), std::max(m, w)});
     }
     return splits;
@@ -118,13 +141,23 @@ std::size_t collapse_short_edges(ops::OpContext& ctx) {
 // ---- flip ------------------------------------------------------------------
 /// Flips around every tet whose quality is below `threshold` (sine of the
 /// minimum dihedral angle): edge removal of its edges, then 2-3 face flips.
-std::size_t flip_pass(ops::OpContext& ctx, double threshold) {
+std::size_t flip_pass(ops::OpContext& ctx, double threshold, const RemeshOptions& options) {
     TetMesh& mesh = ctx.mesh;
+    std::size_t flips = 0;
+    // Interface edges first: valence-improving flips (section 4.4).
+    if (!options.protect_boundaries) {
+        std::vector<TetMesh::EdgeRef> edges;
+        mesh.collect_edges(edges);
+        for (const auto& e : edges) {
+            if (ctx.kind(e.a) != VertexKind::Surface || ctx.kind(e.b) != VertexKind::Surface) continue;
+            const TetId t = mesh.find_edge(e.a, e.b);
+            if (t.valid() && ops::flip_boundary_edge(ctx, e.a, e.b, t) == ops::BoundaryFlipFailure::None) ++flips;
+        }
+    }
     std::vector<TetId> bad;
     mesh.for_each_tet([&](TetId t) {
         if (ctx.is_material(t) && min_sin_dihedral(mesh.corners(t)) < threshold) bad.push_back(t);
     });
-    std::size_t flips = 0;
     for (TetId t : bad) {
         if (!mesh.is_alive(t) || mesh.is_dummy(t)) continue;
         if (min_sin_dihedral(mesh.corners(t)) >= threshold) continue;
@@ -413,7 +446,9 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
                        .editable_label = {},
                        .mls = &mls,
                        .curves = &curves,
-                       .quality = {.acceptable = std::sin(options.min_angle * 3.14159265358979323846 / 180.0)}};
+                       .quality = {.acceptable = std::sin(options.min_angle * 3.14159265358979323846 / 180.0)},
+                       .scratch = {},
+                       .plan = {}};
     if (!options.only_labels.empty()) {
         std::vector<Label> selected = options.only_labels;
         std::sort(selected.begin(), selected.end());
@@ -435,19 +470,19 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
         const auto start = Clock::now();
         const std::size_t splits = split_long_edges(ctx, options);
         const std::size_t collapses = collapse_short_edges(ctx);
-        const std::size_t flips = flip_pass(ctx, kFlipThreshold);
+        const std::size_t flips = flip_pass(ctx, kFlipThreshold, options);
         const std::size_t moves = smooth_pass(ctx);
         record("iteration", it, splits, collapses, flips, moves, start);
     }
     for (int c = 1; c <= options.cycles; ++c) {
         const auto start = Clock::now();
-        const std::size_t flips = flip_pass(ctx, kFlipThreshold);
+        const std::size_t flips = flip_pass(ctx, kFlipThreshold, options);
         const std::size_t moves = smooth_pass(ctx);
         record("cycle", c, 0, 0, flips, moves, start);
     }
     if (options.sliver_removal) {
         const auto start = Clock::now();
-        const SliverStats s = remove_slivers(ctx, options.min_angle);
+        const SliverStats s = remove_slivers(ctx, std::max(options.sliver_angle, options.min_angle));
         record("slivers", s.rounds, 0, s.collapses, s.flips, s.moves, start);
     }
 
