@@ -34,6 +34,7 @@ add_subdirectory(src/report)
 add_subdirectory(src/ops)
 add_subdirectory(src/remesh)
 add_subdirectory(src/features)
+add_subdirectory(src/sizing)
 add_subdirectory(src/cleanup)
 
 # TetGen (Debian libtet1.5-dev, built with TETLIBRARY): the imaginary layer.
