@@ -37,7 +37,6 @@ double triangulate_side(OpContext& ctx, const Side& side, VertexId a, VertexId b
     const TetMesh& mesh = ctx.mesh;
     const auto& r = side.polygon;
     const int n = static_cast<int>(r.size());
-    if (n < 3 || n > kMaxEdgeRemovalRing) return -1.0;
     const bool dummy = is_dummy_label(side.label), material = side.label > 0;  // imaginary sub-labels are < -1
     auto tet_quality = [&](VertexId v0, VertexId v1, VertexId v2, VertexId v3) {
         if (dummy) return 1.0;
@@ -48,29 +47,9 @@ double triangulate_side(OpContext& ctx, const Side& side, VertexId a, VertexId b
     auto triangle_quality = [&](int i, int k, int j) {
         return std::min(tet_quality(r[i], r[k], r[j], b), tet_quality(r[k], r[i], r[j], a));
     };
-    double best[kMaxEdgeRemovalRing][kMaxEdgeRemovalRing];
-    int choice[kMaxEdgeRemovalRing][kMaxEdgeRemovalRing];
-    for (int i = 0; i + 1 < n; ++i) best[i][i + 1] = 2.0;
-    for (int len = 2; len < n; ++len)
-        for (int i = 0; i + len < n; ++i) {
-            const int j = i + len;
-            best[i][j] = -2.0;
-            choice[i][j] = -1;
-            for (int k = i + 1; k < j; ++k) {
-                const double q = std::min({best[i][k], best[k][j], triangle_quality(i, k, j)});
-                if (q > best[i][j]) {
-                    best[i][j] = q;
-                    choice[i][j] = k;
-                }
-            }
-        }
-    if (!(best[0][n - 1] > 0)) return -1.0;
-    std::vector<std::pair<int, int>> stack{{0, n - 1}};
-    while (!stack.empty()) {
-        const auto [i, j] = stack.back();
-        stack.pop_back();
-        if (j - i < 2) continue;
-        const int k = choice[i][j];
+    const RingTriangulation best = best_ring_triangulation(n, triangle_quality);
+    if (!(best.quality > 0)) return -1.0;
+    for (const auto& [i, k, j] : best.triangles) {
         // inner chords must be new edges (the chord 0 - (n-1) is checked by the caller)
         for (const auto& [x, y] : {std::pair{i, k}, std::pair{k, j}})
             if (y - x >= 2 && mesh.find_edge(r[x], r[y]).valid()) return -1.0;
@@ -81,10 +60,8 @@ double triangulate_side(OpContext& ctx, const Side& side, VertexId a, VertexId b
                     return -1.0;
         plan.new_tets.push_back({tb, side.label});
         plan.new_tets.push_back({ta, side.label});
-        stack.emplace_back(i, k);
-        stack.emplace_back(k, j);
     }
-    return material ? best[0][n - 1] : 1.0;
+    return material ? best.quality : 1.0;
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 
 #include "geometry/tet_shape.hpp"
 #include "ops/cavity.hpp"
+#include "ops/ring_triangulation.hpp"
 
 #include <mavr/predicates.hpp>
 
@@ -49,37 +50,11 @@ FlipFailure remove_edge(OpContext& ctx, VertexId a, VertexId b, TetId start) {
     auto triangle_quality = [&](int i, int k, int j) {
         return std::min(quality_or_inverted(P(i), P(k), P(j), pb), quality_or_inverted(P(k), P(i), P(j), pa));
     };
-    // Klincsek: best[i][j] = best worst quality of triangulating ring i..j.
-    double best[kMaxEdgeRemovalRing][kMaxEdgeRemovalRing];
-    int choice[kMaxEdgeRemovalRing][kMaxEdgeRemovalRing];
-    for (int i = 0; i + 1 < n; ++i) best[i][i + 1] = 2.0;  // an edge: nothing to triangulate
-    for (int len = 2; len < n; ++len)
-        for (int i = 0; i + len < n; ++i) {
-            const int j = i + len;
-            best[i][j] = -2.0;
-            choice[i][j] = -1;
-            for (int k = i + 1; k < j; ++k) {
-                const double q = std::min({best[i][k], best[k][j], triangle_quality(i, k, j)});
-                if (q > best[i][j]) {
-                    best[i][j] = q;
-                    choice[i][j] = k;
-                }
-            }
-        }
-    if (best[0][n - 1] <= old_quality + ctx.quality.flip_gain) return FlipFailure::NoImprovement;
+    const RingTriangulation best = best_ring_triangulation(n, triangle_quality);
+    if (best.quality <= old_quality + ctx.quality.flip_gain) return FlipFailure::NoImprovement;
+    const auto& triangles = best.triangles;
 
-    // Collect the triangles and check that no chord or face already exists.
-    std::vector<std::array<int, 3>> triangles;
-    std::vector<std::pair<int, int>> stack{{0, n - 1}};
-    while (!stack.empty()) {
-        const auto [i, j] = stack.back();
-        stack.pop_back();
-        if (j - i < 2) continue;
-        const int k = choice[i][j];
-        triangles.push_back({i, k, j});
-        stack.emplace_back(i, k);
-        stack.emplace_back(k, j);
-    }
+    // No chord or face of the new triangulation may already exist.
     for (const auto& tri : triangles)
         for (int e = 0; e < 3; ++e) {
             const int x = tri[e], y = tri[(e + 1) % 3];

@@ -13,13 +13,11 @@
 #pragma once
 
 #include "ops/context.hpp"
+#include "ops/ring_triangulation.hpp"
 
 namespace mavr::ops {
 
 enum class FlipFailure { None, NotFlippable, NotEditable, NoImprovement, EdgeExists, InvertedTet, NotManifold };
-
-/// Largest ring an edge removal considers.
-inline constexpr int kMaxEdgeRemovalRing = 10;
 
 /// Removes edge (a, b) (found in `start`) when that improves the minimum
 /// quality of its tets.
