@@ -2,7 +2,13 @@
 
 #include "ops/cavity.hpp"
 
+#include "geometry/feature_curves.hpp"
+#include "geometry/mls.hpp"
+
 #include <mavr/predicates.hpp>
+
+#include <algorithm>
+#include <optional>
 
 namespace mavr::ops {
 
@@ -33,24 +39,42 @@ SplitFailure split_edge(OpContext& ctx, VertexId a, VertexId b, TetId start, con
 
     const double at = material ? 0.5 : options.position;  // material edges: the midpoint, always
     const Vec3 m = (1.0 - at) * mesh.position(a) + at * mesh.position(b);
+    // A boundary edge's new vertex goes onto the input's interface (MLS) or
+    // 1-junction curve, so that refining recovers the input's detail (section
+    // 3.5); the midpoint when that position would invert a tet.
+    std::optional<Vec3> projected;
+    if (boundary && options.project) {
+        std::vector<Label> labels;
+        for (TetId t : shell) labels.push_back(mesh.label(t));
+        std::sort(labels.begin(), labels.end());
+        labels.erase(std::unique(labels.begin(), labels.end()), labels.end());
+        if (labels.size() == 2 && ctx.mls) projected = ctx.mls->project(m, InterfaceKey{labels[0], labels[1]});
+        else if (labels.size() >= 3 && ctx.curves) projected = ctx.curves->project(labels, m);
+    }
     // Each tet (.. a .. b ..) becomes (.. m .. b ..) and (.. a .. m ..): the
     // vertex order is kept, so the orientation is, up to rounding: check it.
     CavityPlan& plan = ctx.plan;
-    plan.clear();
-    plan.old_tets = shell;
-    const VertexId mv = mesh.add_vertex(m);  // position needed by the checks; removed on failure
-    for (TetId t : shell) {
-        auto lower = mesh.vertices(t), upper = mesh.vertices(t);
-        lower[mesh.local_index(t, b)] = mv;
-        upper[mesh.local_index(t, a)] = mv;
-        for (const auto& v : {lower, upper}) {
-            if (!mesh.is_dummy(t) &&
-                orient3d(mesh.position(v[0]), mesh.position(v[1]), mesh.position(v[2]), mesh.position(v[3])) <= 0) {
-                mesh.remove_vertex(mv);
-                return SplitFailure::InvertedTet;
+    const VertexId mv = mesh.add_vertex(projected ? *projected : m);  // removed on failure
+    auto plan_at = [&](const Vec3& p) {
+        mesh.set_position(mv, p);
+        plan.clear();
+        plan.old_tets = shell;
+        for (TetId t : shell) {
+            auto lower = mesh.vertices(t), upper = mesh.vertices(t);
+            lower[mesh.local_index(t, b)] = mv;
+            upper[mesh.local_index(t, a)] = mv;
+            for (const auto& v : {lower, upper}) {
+                if (!mesh.is_dummy(t) &&
+                    orient3d(mesh.position(v[0]), mesh.position(v[1]), mesh.position(v[2]), mesh.position(v[3])) <= 0)
+                    return false;
+                plan.new_tets.push_back({v, mesh.label(t)});
             }
-            plan.new_tets.push_back({v, mesh.label(t)});
         }
+        return true;
+    };
+    if (!(projected && plan_at(*projected)) && !plan_at(m)) {
+        mesh.remove_vertex(mv);
+        return SplitFailure::InvertedTet;
     }
     if (!plan_cavity(mesh, plan)) {
         mesh.remove_vertex(mv);

@@ -1,6 +1,8 @@
 // Edge split (Faraj et al. 2016, section 4.2): a vertex at the edge midpoint
 // divides every tet around the edge in two; both halves keep the tet's label,
-// and the new vertex gets S(v) = S(e) (its kind follows from its star).
+// and the new vertex gets S(v) = S(e) (its kind follows from its star). On a
+// boundary edge the vertex is put on the MLS interface (or the 1-junction
+// curve) when that keeps every tet positive.
 #pragma once
 
 #include "ops/context.hpp"
@@ -20,6 +22,9 @@ struct SplitOptions {
     /// imaginary region only (no material tet around it) may be split closer
     /// to one end, which keeps every tet of its shell positive.
     double position = 0.5;
+    /// Put a boundary edge's new vertex on the input's interface or curve
+    /// (ctx.mls / ctx.curves) instead of the straight midpoint.
+    bool project = true;
 };
 
 /// Whether a tet of label > 0 contains v.
