@@ -17,6 +17,8 @@ Label parse_label(std::string_view s, const std::string& option) {
     return v;
 }
 
+}  // namespace
+
 std::vector<std::string_view> split(std::string_view text, char sep) {
     std::vector<std::string_view> parts;
     while (!text.empty()) {
@@ -27,7 +29,6 @@ std::vector<std::string_view> split(std::string_view text, char sep) {
     }
     return parts;
 }
-}  // namespace
 
 std::vector<Label> parse_label_list(const std::string& text, const std::string& option) {
     std::vector<Label> labels;

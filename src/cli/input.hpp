@@ -8,6 +8,7 @@
 #include <CLI/CLI.hpp>
 
 #include <string>
+#include <string_view>
 
 namespace mavr::cli {
 
@@ -24,6 +25,9 @@ struct ImageInputOptions {
 
 /// Reads a mesh, or an image through the naive mesher. Throws mavr::Error.
 MeshData load_input(const std::string& path, const ImageInputOptions& image);
+
+/// The parts of "a,b,c" between separators (views into `text`).
+std::vector<std::string_view> split(std::string_view text, char sep);
 
 /// Parses "2,5" (labels). Throws mavr::Error naming the value.
 std::vector<Label> parse_label_list(const std::string& text, const std::string& option);

@@ -248,7 +248,7 @@ struct RemeshCommand {
         // output names, checked before working
         std::vector<std::string> names;
         if (output.find(',') != std::string::npos) {
-            names = split_list(output);
+            for (std::string_view name : split(output, ',')) names.emplace_back(name);
             if (static_cast<int>(names.size()) != steps)
                 throw Error(fmt::format("-o: {} output names for {} steps", names.size(), steps));
         } else {
@@ -375,25 +375,11 @@ struct RemeshCommand {
             if (k + 1 == steps) {
                 if (!write_features.empty()) write_feature_file(write_features, result.input_features);
                 outputs.write(report, names[k], cleaned.json());
+            } else {
+                previous = result.mesh;
             }
-            else previous = result.mesh;
         }
         if (!topology_ok && !quiet) std::cerr << "mavr: warning: the topology changed in at least one step\n";
-    }
-
-    static std::vector<std::string> split_list(const std::string& text) {
-        std::vector<std::string> parts;
-        std::string cur;
-        for (char c : text) {
-            if (c == ',') {
-                parts.push_back(cur);
-                cur.clear();
-            } else {
-                cur += c;
-            }
-        }
-        parts.push_back(cur);
-        return parts;
     }
 };
 
