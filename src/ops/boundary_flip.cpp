@@ -12,13 +12,6 @@ namespace mavr::ops {
 
 namespace {
 
-/// Surface valence of a surface vertex: its boundary facets (one interface,
-/// one disk), which is also the number of its boundary edges.
-int surface_valence(OpContext& ctx, VertexId v) {
-    build_star(ctx.mesh, v, ctx.scratch[0]);
-    return static_cast<int>(ctx.scratch[0].boundary_link.size());
-}
-
 Vec3 facet_normal(const Vec3& p, const Vec3& q, const Vec3& r) { return (q - p).cross(r - p).normalized(); }
 
 /// One side of the interface around (a, b): ring[first..last] (cyclic), the
@@ -66,7 +59,21 @@ double triangulate_side(OpContext& ctx, const Side& side, VertexId a, VertexId b
 
 }  // namespace
 
-BoundaryFlipFailure flip_boundary_edge(OpContext& ctx, VertexId a, VertexId b, TetId start,
+SurfaceValences::SurfaceValences(const TetMesh& mesh) : count_(mesh.vertex_capacity(), 0) {
+    mesh.for_each_face([&](TetId t, int i) {
+        if (mesh.label(t) == mesh.label(mesh.neighbor(t, i))) return;
+        for (int k : kTetFace[i]) ++count_[mesh.vertex(t, k).index()];
+    });
+}
+
+void SurfaceValences::flipped(VertexId a, VertexId b, VertexId c, VertexId d) {
+    --count_[a.index()];
+    --count_[b.index()];
+    ++count_[c.index()];
+    ++count_[d.index()];
+}
+
+BoundaryFlipFailure flip_boundary_edge(OpContext& ctx, VertexId a, VertexId b, TetId start, SurfaceValences& valences,
                                        const BoundaryFlipOptions& options) {
     TetMesh& mesh = ctx.mesh;
     if (ctx.kind(a) != VertexKind::Surface || ctx.kind(b) != VertexKind::Surface)
@@ -94,8 +101,7 @@ BoundaryFlipFailure flip_boundary_edge(OpContext& ctx, VertexId a, VertexId b, T
     const double cos_max = std::cos(options.max_normal_angle * 3.14159265358979323846 / 180.0);
     if (facet_normal(pa, pb, pc).dot(facet_normal(pb, pa, pd)) < cos_max) return BoundaryFlipFailure::Crease;
     // Valence: a and b lose an edge, c and d gain one.
-    const int va = surface_valence(ctx, a), vb = surface_valence(ctx, b), vc = surface_valence(ctx, c),
-              vd = surface_valence(ctx, d);
+    const int va = valences(a), vb = valences(b), vc = valences(c), vd = valences(d);
     auto deviation = [](int x, int y, int z, int w) {
         return (x - 6) * (x - 6) + (y - 6) * (y - 6) + (z - 6) * (z - 6) + (w - 6) * (w - 6);
     };
@@ -127,6 +133,7 @@ BoundaryFlipFailure flip_boundary_edge(OpContext& ctx, VertexId a, VertexId b, T
     if (new_quality < old_quality && new_quality < ctx.quality.acceptable) return BoundaryFlipFailure::QualityLoss;
     if (!plan_cavity(mesh, plan)) return BoundaryFlipFailure::NotManifold;
     apply_cavity(mesh, plan);
+    valences.flipped(a, b, c, d);
     return BoundaryFlipFailure::None;
 }
 

@@ -31,15 +31,31 @@ enum class BoundaryFlipFailure {
     NotManifold,
 };
 
+/// Surface valence of every vertex: its boundary facets (for a surface
+/// vertex, one disk of one interface: also its number of boundary edges).
+/// A pass of flips reads them in O(1) instead of walking four vertex balls per
+/// candidate; flip_boundary_edge keeps them up to date.
+class SurfaceValences {
+public:
+    explicit SurfaceValences(const TetMesh& mesh);
+    int operator()(VertexId v) const { return v.index() < count_.size() ? count_[v.index()] : 0; }
+    /// (a, b) was replaced by (c, d).
+    void flipped(VertexId a, VertexId b, VertexId c, VertexId d);
+
+private:
+    std::vector<int> count_;
+};
+
 struct BoundaryFlipOptions {
     /// Largest angle between the normals of the two boundary facets (degrees):
     /// the flip must not cut across a crease of the interface.
     double max_normal_angle = 10.0;
 };
 
-/// Flips boundary edge (a, b) (found in `start`) when that improves the
-/// valences of the interface.
-BoundaryFlipFailure flip_boundary_edge(OpContext& ctx, VertexId a, VertexId b, TetId start,
+/// Flips boundary edge (a, b) (found in `start`) when that
+/// improves the valences of the interface. `valences` must describe the
+/// current mesh; it is updated when the flip is done.
+BoundaryFlipFailure flip_boundary_edge(OpContext& ctx, VertexId a, VertexId b, TetId start, SurfaceValences& valences,
                                        const BoundaryFlipOptions& options = {});
 
 }  // namespace mavr::ops

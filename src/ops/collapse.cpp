@@ -139,6 +139,36 @@ CollapseKind collapse_kind(const TetMesh& mesh, const VertexStar& sa, VertexKind
 
 namespace {
 
+// Test 2 on the balls alone, before any star is built: most short edges are
+// refused by it (in the first iterations about 60% of all attempts), and the
+// stars, the shell and the link conditions they would need cost several times
+// more. The placements tried are those collapse_edge may try from the kinds
+// alone: equal kinds -> the midpoint and both end points (similarity), else
+// the higher-dimensional vertex onto the other (inclusion; Table 1 refuses
+// the rest later). Only edges of material tets are tested, as in
+// check_placement. Returns whether any candidate placement passes.
+bool length_test_may_pass(const OpContext& ctx, const std::vector<TetId>& ball_a, int da,
+                          const std::vector<TetId>& ball_b, int db, VertexId a, VertexId b) {
+    const TetMesh& mesh = ctx.mesh;
+    const Vec3 pa = mesh.position(a), pb = mesh.position(b), mid = 0.5 * (pa + pb);
+    bool midpoint = da == db, a_onto_b = da >= db, b_onto_a = db >= da;
+    auto scan = [&](const std::vector<TetId>& ball, VertexId self, VertexId other, const Vec3& end, bool& onto) {
+        for (TetId t : ball) {
+            if (mesh.label(t) <= 0) continue;
+            for (VertexId w : mesh.vertices(t)) {
+                if (w == self || w == other) continue;
+                const Vec3& q = mesh.position(w);
+                if (midpoint && ctx.too_long(mid, q)) midpoint = false;
+                if (onto && ctx.too_long(end, q)) onto = false;
+            }
+            if (!midpoint && !onto) return;
+        }
+    };
+    if (midpoint || a_onto_b) scan(ball_a, a, b, pb, a_onto_b);  // a's ring sees a at b (or at the midpoint)
+    if (midpoint || b_onto_a) scan(ball_b, b, a, pa, b_onto_a);
+    return midpoint || a_onto_b || b_onto_a;
+}
+
 // One placement of a collapse: `moving` disappears into `staying`, which ends
 // at p; with `both_move` (a midpoint) the other tets of ball(staying) see the
 // new position too. Checks tests 1 and 2 and the quality bound, and fills the
@@ -155,12 +185,16 @@ CollapseFailure check_placement(OpContext& ctx, const VertexStar& moving, const 
         for (TetId t : staying.ball)
             if (!ctx.editable(t)) return CollapseFailure::NotEditable;
 
-    // Test 2: new edges from p to the one-rings no longer than 4/3 l.
-    const bool near_material = moving.labels.back() > 0 || staying.labels.back() > 0;  // labels are sorted
-    if (options.check_edge_length && near_material) {
+    // Test 2: new edges from p to the one-rings no longer than 4/3 l. Only
+    // edges of material tets count (as CGAL's are_edge_lengths_valid skips
+    // edges outside the complex): imaginary tets only have to stay valid.
+    if (options.check_edge_length) {
         auto too_long_ring = [&](const VertexStar& s, VertexId other) {
+            std::uint32_t material = 0;  // bits of S(v) that are materials (> 0)
+            for (std::size_t k = 0; k < s.labels.size() && k < 32; ++k)
+                if (s.labels[k] > 0) material |= 1u << k;
             for (const auto& n : s.neighbors)
-                if (n.w != other && !mesh.is_dummy(n.w) && ctx.too_long(p, mesh.position(n.w))) return true;
+                if (n.w != other && (n.label_mask & material) && ctx.too_long(p, mesh.position(n.w))) return true;
             return false;
         };
         if (too_long_ring(moving, b) || (both_move && too_long_ring(staying, a))) return CollapseFailure::EdgeTooLong;
@@ -214,8 +248,14 @@ CollapseFailure collapse_edge(OpContext& ctx, VertexId a, VertexId b, const Coll
         return CollapseFailure::Exclusion;
     VertexStar* pa = &ctx.scratch[0];
     VertexStar* pb = &ctx.scratch[1];
-    build_star(mesh, a, *pa, ctx.tags);
-    build_star(mesh, b, *pb, ctx.tags);
+    pa->v = a;
+    pb->v = b;
+    mesh.vertex_ball(a, pa->ball);
+    mesh.vertex_ball(b, pb->ball);
+    if (options.check_edge_length && !length_test_may_pass(ctx, pa->ball, da, pb->ball, db, a, b))
+        return CollapseFailure::EdgeTooLong;
+    complete_star(mesh, *pa, ctx.tags);
+    complete_star(mesh, *pb, ctx.tags);
     CollapseKind kind = collapse_kind(mesh, *pa, ctx.kind(a), *pb, ctx.kind(b));
     if (kind == CollapseKind::Impossible) return CollapseFailure::Exclusion;
     if (kind == CollapseKind::OntoA) {  // normalise: a is the vertex that disappears

@@ -7,6 +7,7 @@
 #include <mavr/predicates.hpp>
 
 #include <algorithm>
+#include <optional>
 
 namespace mavr::ops {
 
@@ -103,14 +104,15 @@ std::optional<Vec3> volume_target(const OpContext& ctx, const VertexStar& star) 
 
 bool try_move(OpContext& ctx, const VertexStar& star, const Vec3& target, MoveAcceptance acceptance) {
     const Vec3 x = ctx.mesh.position(star.v);
-    const double old_quality = ball_quality(ctx.mesh, star, x);
+    std::optional<double> old_quality;  // computed only when the acceptable bound does not decide
     double lambda = 1.0;
     for (int attempt = 0; attempt < 3; ++attempt, lambda *= 0.5) {
         const Vec3 p = x + lambda * (target - x);
         const double q = ball_quality(ctx.mesh, star, p);
         if (q < 0) continue;
-        const bool better = q > old_quality;
-        if (better || (acceptance == MoveAcceptance::Acceptable && q >= ctx.quality.acceptable)) {
+        const bool acceptable = acceptance == MoveAcceptance::Acceptable && q >= ctx.quality.acceptable;
+        if (!acceptable && !old_quality) old_quality = ball_quality(ctx.mesh, star, x);
+        if (acceptable || q > *old_quality) {
             ctx.mesh.set_position(star.v, p);
             return true;
         }

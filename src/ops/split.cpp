@@ -12,14 +12,6 @@
 
 namespace mavr::ops {
 
-bool touches_material(const TetMesh& mesh, VertexId v) {
-    std::vector<TetId> ball;
-    mesh.vertex_ball(v, ball);
-    for (TetId t : ball)
-        if (mesh.label(t) > 0) return true;
-    return false;
-}
-
 SplitFailure split_edge(OpContext& ctx, VertexId a, VertexId b, TetId start, const SplitOptions& options,
                         VertexId* created) {
     TetMesh& mesh = ctx.mesh;
@@ -33,12 +25,11 @@ SplitFailure split_edge(OpContext& ctx, VertexId a, VertexId b, TetId start, con
         boundary = boundary || mesh.label(t) != first;
         material = material || ctx.is_material(t);
     }
-    if (options.require_material && !material && !touches_material(mesh, a) && !touches_material(mesh, b))
+    if (options.require_material && !material)
         return SplitFailure::NotMaterial;
     if (boundary && options.protect_boundaries) return SplitFailure::ProtectedBoundary;
 
-    const double at = material ? 0.5 : options.position;  // material edges: the midpoint, always
-    const Vec3 m = (1.0 - at) * mesh.position(a) + at * mesh.position(b);
+    const Vec3 m = 0.5 * (mesh.position(a) + mesh.position(b));
     // A boundary edge's new vertex goes onto the input's interface (MLS) or
     // 1-junction curve, so that refining recovers the input's detail (section
     // 3.5); the midpoint when that position would invert a tet.

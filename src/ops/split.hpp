@@ -13,22 +13,17 @@ enum class SplitFailure { None, DummyEdge, NotMaterial, NotEditable, ProtectedBo
 
 struct SplitOptions {
     bool protect_boundaries = false;  ///< refuse to split boundary edges
-    /// Refuse edges that neither have a material tet around them nor touch a
-    /// vertex of the material: the imaginary region is refined only in the
-    /// band around the material, where it must let boundary vertices move.
+    /// Refuse edges without a material tet around them. The imaginary region
+    /// is not refined (section 3.2.1: its tets only have to stay valid): the
+    /// tall tets from the interface to the hull keep their apex when a boundary
+    /// edge is split and stay positive as boundary vertices slide along the
+    /// surface, so refining them would only cost time (on hand.mesh it was
+    /// two thirds of the first iteration's splits and collapses).
     bool require_material = true;
-    /// Where the new vertex goes, as a fraction of the way from a to b. The
-    /// midpoint (0.5) everywhere the geometry matters; an edge of the
-    /// imaginary region only (no material tet around it) may be split closer
-    /// to one end, which keeps every tet of its shell positive.
-    double position = 0.5;
     /// Put a boundary edge's new vertex on the input's interface or curve
     /// (ctx.mls / ctx.curves) instead of the straight midpoint.
     bool project = true;
 };
-
-/// Whether a tet of label > 0 contains v.
-bool touches_material(const TetMesh& mesh, VertexId v);
 
 /// Splits edge (a, b) found in tet `start`. On success `created` is the new
 /// vertex.

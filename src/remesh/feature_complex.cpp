@@ -15,6 +15,11 @@ std::uint32_t VertexStar::mask_of(Label l) const {
 void build_star(const TetMesh& mesh, VertexId v, VertexStar& star, const EdgeTags* tags) {
     star.v = v;
     mesh.vertex_ball(v, star.ball);
+    complete_star(mesh, star, tags);
+}
+
+void complete_star(const TetMesh& mesh, VertexStar& star, const EdgeTags* tags) {
+    const VertexId v = star.v;
     star.labels.clear();
     for (TetId t : star.ball) star.labels.push_back(mesh.label(t));
     std::sort(star.labels.begin(), star.labels.end());

@@ -70,6 +70,9 @@ struct VertexStar {
 /// Gathers the star of v (buffers of `star` are reused). With `tags`, the
 /// neighbours' Neighbor::tag are filled (tagged user feature edges).
 void build_star(const TetMesh& mesh, VertexId v, VertexStar& star, const EdgeTags* tags = nullptr);
+/// The rest of build_star for a star whose `v` and `ball` are already set
+/// (callers that walked the ball for a cheaper test first).
+void complete_star(const TetMesh& mesh, VertexStar& star, const EdgeTags* tags = nullptr);
 
 /// The vertex type from its star. A vertex on tagged edges is a feature
 /// vertex only if it has exactly two feature edges, both tagged with the same

@@ -47,29 +47,32 @@ struct EdgeCandidate {
     bool operator<(const EdgeCandidate& o) const { return std::tie(key, a, b) < std::tie(o.key, o.a, o.b); }
 };
 
-bool is_real_edge(const TetMesh& m, VertexId a, VertexId b) { return !m.is_dummy(a) && !m.is_dummy(b); }
 
 // ---- split -----------------------------------------------------------------
+/// Splits the edges of material tets longer than 4/3 of their target, longest
+/// (relative to the target) first; the imaginary region is not refined
+/// (SplitOptions::require_material).
 std::size_t split_long_edges(ops::OpContext& ctx, const RemeshOptions& options) {
     TetMesh& mesh = ctx.mesh;
     auto ratio = [&](VertexId a, VertexId b) {
         const Vec3 &p = mesh.position(a), &q = mesh.position(b);
         return (p - q).norm() / ctx.target_at(p, q);
     };
-    std::priority_queue<EdgeCandidate> queue;  // longest (relative to target) first
-    // candidates: edges of material tets and edges touching the material
-    std::vector<bool> near(mesh.vertex_capacity(), false);
+    // Candidates: edges between two vertices of material tets (split_edge
+    // refuses the imaginary chords among them).
+    std::vector<bool> on_material(mesh.vertex_capacity(), false);
     mesh.for_each_tet([&](TetId t) {
         if (mesh.label(t) > 0)
-            for (VertexId v : mesh.vertices(t)) near[v.index()] = true;
+            for (VertexId v : mesh.vertices(t)) on_material[v.index()] = true;
     });
+    auto candidate = [&](VertexId a, VertexId b) {
+        return on_material[a.index()] && on_material[b.index()] && ctx.too_long(mesh.position(a), mesh.position(b));
+    };
+    std::priority_queue<EdgeCandidate> queue;  // longest (relative to target) first
     mesh.for_each_edge([&](TetId, VertexId a, VertexId b) {
-        if (is_real_edge(mesh, a, b) && (near[a.index()] || near[b.index()]) &&
-            ctx.too_long(mesh.position(a), mesh.position(b)))
-            queue.push({ratio(a, b), a, b});
+        if (candidate(a, b)) queue.push({ratio(a, b), a, b});
     });
     std::size_t splits = 0;
-    std::vector<TetId> ball;
     std::vector<VertexId> ring;
     while (!queue.empty()) {
         const auto [key, a, b] = queue.top();
@@ -77,46 +80,37 @@ std::size_t split_long_edges(ops::OpContext& ctx, const RemeshOptions& options) 
         if (!mesh.is_alive(a) || !mesh.is_alive(b)) continue;
         const TetId t = mesh.find_edge(a, b);
         if (!t.valid()) continue;
-        // An edge from the material band into the imaginary region is split
-        // one target length from its band end: one split seeds the band at the
-        // right size instead of halving the edge down to the material
-        // (section 3.2.1: imaginary tets only have to stay valid).
-        const bool into_imaginary = near[a.index()] != near[b.index()];
-        const double length = (mesh.position(a) - mesh.position(b)).norm();
-        const double from_a = into_imaginary ? std::min(0.5, ctx.target_at(mesh.position(a), mesh.position(b)) / length) : 0.5;
         VertexId m;
-        if (ops::split_edge(ctx, a, b, t,
-                            {.protect_boundaries = options.protect_boundaries,
-                             .position = near[a.index()] || !into_imaginary ? from_a : 1.0 - from_a},
-                            &m) != ops::SplitFailure::None)
+        if (ops::split_edge(ctx, a, b, t, {.protect_boundaries = options.protect_boundaries}, &m) !=
+            ops::SplitFailure::None)
             continue;
         ++splits;
-        // The new edges are candidates under the same rule: edges of the
-        // material band (one end on a material tet). The imaginary region is
-        // refined only where it touches the material, not flooded.
-        mesh.vertex_ball(m, ball);
-        if (near.size() <= m.index()) near.resize(mesh.vertex_capacity(), false);
-        near[m.index()] = std::any_of(ball.begin(), ball.end(), [&](TetId u) { return mesh.label(u) > 0; });
-        ring.clear();
-        for (TetId u : ball)
-            for (VertexId w : mesh.vertices(u))
-                if (w != m) ring.push_back(w);
-        std::sort(ring.begin(), ring.end());
-        ring.erase(std::unique(ring.begin(), ring.end()), ring.end());
+        // The new vertex lies on a material tet; its long edges are candidates too.
+        if (on_material.size() <= m.index()) on_material.resize(mesh.vertex_capacity(), false);
+        on_material[m.index()] = true;
+        mesh.vertex_neighbors(m, ring);
         for (VertexId w : ring)
-            if (is_real_edge(mesh, m, w) && (near[m.index()] || near[w.index()]) &&
-                ctx.too_long(mesh.position(m), mesh.position(w)))
-                queue.push({ratio(m, w), std::min(m, w), std::max(m, w)});
+            if (!mesh.is_dummy(w) && candidate(m, w)) queue.push({ratio(m, w), std::min(m, w), std::max(m, w)});
     }
     return splits;
 }
 
 // ---- collapse --------------------------------------------------------------
+/// Collapses the edges between vertices of material tets shorter than 4/5 of
+/// their target, shortest first; edges made short by a collapse join the pass.
 std::size_t collapse_short_edges(ops::OpContext& ctx) {
     TetMesh& mesh = ctx.mesh;
+    std::vector<bool> on_material(mesh.vertex_capacity(), false);
+    mesh.for_each_tet([&](TetId t) {
+        if (mesh.label(t) > 0)
+            for (VertexId v : mesh.vertices(t)) on_material[v.index()] = true;
+    });
+    auto candidate = [&](VertexId a, VertexId b) {
+        return on_material[a.index()] && on_material[b.index()] && ctx.too_short(mesh.position(a), mesh.position(b));
+    };
     std::vector<EdgeCandidate> edges;
     mesh.for_each_edge([&](TetId, VertexId a, VertexId b) {
-        if (is_real_edge(mesh, a, b) && ctx.too_short(mesh.position(a), mesh.position(b)))
+        if (candidate(a, b))
             edges.push_back({(mesh.position(a) - mesh.position(b)).norm() / ctx.target_at(mesh.position(a), mesh.position(b)), a, b});
     });
     std::sort(edges.begin(), edges.end());  // shortest first
@@ -130,11 +124,9 @@ std::size_t collapse_short_edges(ops::OpContext& ctx) {
         VertexId survivor;
         if (ops::collapse_edge(ctx, a, b, {}, &survivor) != ops::CollapseFailure::None) continue;
         ++collapses;
-        // new short edges around the survivor are collapsed in the same pass
         mesh.vertex_neighbors(survivor, ring);
         for (VertexId w : ring)
-            if (is_real_edge(mesh, survivor, w) && ctx.too_short(mesh.position(survivor), mesh.position(w)))
-                edges.push_back({0.0, std::min(survivor, w), std::max(survivor, w)});
+            if (!mesh.is_dummy(w) && candidate(survivor, w)) edges.push_back({0.0, std::min(survivor, w), std::max(survivor, w)});
     }
     return collapses;
 }
@@ -149,10 +141,11 @@ std::size_t flip_pass(ops::OpContext& ctx, double threshold, const RemeshOptions
     if (!options.protect_boundaries) {
         std::vector<TetMesh::EdgeRef> edges;
         mesh.collect_edges(edges);
+        ops::SurfaceValences valences(mesh);
         for (const auto& e : edges) {
             if (ctx.kind(e.a) != VertexKind::Surface || ctx.kind(e.b) != VertexKind::Surface) continue;
             const TetId t = mesh.find_edge(e.a, e.b);
-            if (t.valid() && ops::flip_boundary_edge(ctx, e.a, e.b, t) == ops::BoundaryFlipFailure::None) ++flips;
+            if (t.valid() && ops::flip_boundary_edge(ctx, e.a, e.b, t, valences) == ops::BoundaryFlipFailure::None) ++flips;
         }
     }
     std::vector<TetId> bad;

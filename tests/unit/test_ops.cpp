@@ -318,13 +318,17 @@ TEST(BoundaryFlip, FlatInterfaceGetsCloserToValenceSix) {
     const int before = interface_valence_deviation(f.mesh);
     std::vector<TetMesh::EdgeRef> edges;
     f.mesh.collect_edges(edges);
+    ops::SurfaceValences valences(f.mesh);
     int flips = 0;
     for (const auto& e : edges) {
         const TetId t = f.mesh.find_edge(e.a, e.b);
         if (!t.valid()) continue;
-        if (ops::flip_boundary_edge(f.ctx, e.a, e.b, t) != ops::BoundaryFlipFailure::None) continue;
+        if (ops::flip_boundary_edge(f.ctx, e.a, e.b, t, valences) != ops::BoundaryFlipFailure::None) continue;
         ++flips;
         f.expect_valid_and_same_topology();
+        // the kept valences are those of the flipped mesh
+        const ops::SurfaceValences fresh(f.mesh);
+        f.mesh.for_each_vertex([&](VertexId v) { EXPECT_EQ(valences(v), fresh(v)); });
         // the interface stays the plane z = 2: no flip leaves it
         f.mesh.for_each_face([&](TetId u, int i) {
             const TetId w = f.mesh.neighbor(u, i);
@@ -355,26 +359,27 @@ TEST(BoundaryFlip, RefusedAcrossCreasesFeaturesAndVolumeEdges) {
     });
     ASSERT_FALSE(crease_edges.empty());
     // a volume edge and a 1-junction edge are never flipped
+    ops::SurfaceValences valences(f.mesh);
     const VertexId inner_a = vertex_at(f.mesh, Vec3(1, 1, 1)), inner_b = vertex_at(f.mesh, Vec3(1, 1, 2));
     ASSERT_TRUE(f.mesh.find_edge(inner_a, inner_b).valid());
-    EXPECT_EQ(ops::flip_boundary_edge(f.ctx, inner_a, inner_b, f.mesh.find_edge(inner_a, inner_b)),
+    EXPECT_EQ(ops::flip_boundary_edge(f.ctx, inner_a, inner_b, f.mesh.find_edge(inner_a, inner_b), valences),
               ops::BoundaryFlipFailure::NotSurfaceEdge);
     const VertexId rim_a = vertex_at(f.mesh, Vec3(2, 0, 1)), rim_b = vertex_at(f.mesh, Vec3(2, 0, 2));
     ASSERT_TRUE(f.mesh.find_edge(rim_a, rim_b).valid());
-    EXPECT_EQ(ops::flip_boundary_edge(f.ctx, rim_a, rim_b, f.mesh.find_edge(rim_a, rim_b)),
+    EXPECT_EQ(ops::flip_boundary_edge(f.ctx, rim_a, rim_b, f.mesh.find_edge(rim_a, rim_b), valences),
               ops::BoundaryFlipFailure::NotSurfaceEdge);
     // a crease edge of the box (both ends surface vertices of label 1)
     const VertexId crease_a = vertex_at(f.mesh, Vec3(0, 0, 1)), crease_b = vertex_at(f.mesh, Vec3(0, 0, 2));
     ASSERT_EQ(f.ctx.kind(crease_a), VertexKind::Surface);
     ASSERT_EQ(f.ctx.kind(crease_b), VertexKind::Surface);
-    EXPECT_EQ(ops::flip_boundary_edge(f.ctx, crease_a, crease_b, f.mesh.find_edge(crease_a, crease_b)),
+    EXPECT_EQ(ops::flip_boundary_edge(f.ctx, crease_a, crease_b, f.mesh.find_edge(crease_a, crease_b), valences),
               ops::BoundaryFlipFailure::Crease);
     // every other edge may be tried: the box's crease edges all survive
     std::vector<TetMesh::EdgeRef> edges;
     f.mesh.collect_edges(edges);
     for (const auto& e : edges) {
         const TetId t = f.mesh.find_edge(e.a, e.b);
-        if (t.valid() && ops::flip_boundary_edge(f.ctx, e.a, e.b, t) == ops::BoundaryFlipFailure::None)
+        if (t.valid() && ops::flip_boundary_edge(f.ctx, e.a, e.b, t, valences) == ops::BoundaryFlipFailure::None)
             f.expect_valid_and_same_topology();
     }
     for (const auto& [p, q] : crease_edges)
