@@ -96,17 +96,15 @@ std::size_t split_long_edges(ops::OpContext& ctx, const RemeshOptions& options) 
 }
 
 // ---- collapse --------------------------------------------------------------
-/// Collapses the edges between vertices of material tets shorter than 4/5 of
-/// their target, shortest first; edges made short by a collapse join the pass.
+/// Collapses the edges shorter than 4/5 of their target, shortest first;
+/// edges made short by a collapse join the pass. Imaginary edges are collapsed
+/// too (never split): coarsening must clear the small imaginary tets that the
+/// layer has next to the boundary, or they block the boundary's collapses
+/// (hand.mesh at 2x: min dihedral 14 without, 28 with).
 std::size_t collapse_short_edges(ops::OpContext& ctx) {
     TetMesh& mesh = ctx.mesh;
-    std::vector<bool> on_material(mesh.vertex_capacity(), false);
-    mesh.for_each_tet([&](TetId t) {
-        if (mesh.label(t) > 0)
-            for (VertexId v : mesh.vertices(t)) on_material[v.index()] = true;
-    });
     auto candidate = [&](VertexId a, VertexId b) {
-        return on_material[a.index()] && on_material[b.index()] && ctx.too_short(mesh.position(a), mesh.position(b));
+        return !mesh.is_dummy(a) && !mesh.is_dummy(b) && ctx.too_short(mesh.position(a), mesh.position(b));
     };
     std::vector<EdgeCandidate> edges;
     mesh.for_each_edge([&](TetId, VertexId a, VertexId b) {
