@@ -8,7 +8,12 @@
 //                    material on one side, the outer boundary included),
 //                    computed at the grid nodes with CGAL's AABB tree and
 //                    normalised by its maximum inside the materials;
-//                    l(x) = (l_V - l_B) D(x) + l_B
+//                    l(x) = (l_V - l_B) D(x) + l_B. D is 0 within a band of
+//                    half a cell diagonal from the facets, then linear up to
+//                    the maximum: the trilinear interpolation of an unsigned
+//                    distance does not vanish on the surface, and without the
+//                    band interfaces got up to 2.2 l_B (quadDomainCube,
+//                    l_V = 8 l_B), coarsening them (Hausdorff 1.6x uniform)
 //   user fields      per-material sizes, a scalar sizing image, a per-vertex
 //                    size on a background tet mesh (Medit .sol), boxes and
 //                    spheres with their own size
@@ -100,6 +105,7 @@ struct SizingStats {
     std::array<int, 3> nodes{0, 0, 0};
     std::size_t interface_facets = 0;
     double distance_max = 0.0;          ///< the raw distance that D = 1 stands for
+    double band = 0.0;                  ///< distance from the facets within which D = 0 (l_B)
     double distance_seconds = 0.0;      ///< AABB tree + distance queries
     double seconds = 0.0;               ///< the whole field
 };

@@ -28,6 +28,9 @@ double seconds_since(Clock::time_point t0) { return std::chrono::duration<double
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
+/// Width of the boundary band held at l_B, in cell diagonals.
+constexpr double kBandCells = 0.5;
+
 bool positive_size(double h) { return std::isfinite(h) && h > 0; }
 
 void check_size(double h, const std::string& what) {
@@ -434,9 +437,16 @@ SizingField SizingField::build(const TetMesh& mesh, const SizingSpec& spec) {
             if (labels[n] > 0) dmax = std::max(dmax, d[n]);
         if (!(dmax > 0)) dmax = *std::max_element(d.begin(), d.end());
         stats.distance_max = dmax;
+        // The boundary band: D = 0 up to one cell diagonal from the facets.
+        // Every corner of a cell holding an interface point lies within a
+        // cell diagonal of it, so the interpolated field is exactly l_B on the
+        // interfaces (the trilinear interpolation of an unsigned distance
+        // would otherwise give l_B + (l_V - l_B) O(cell / d_max) there).
+        const double band = std::min(kBandCells * std::sqrt(3.0) * g.cell, 0.5 * dmax);
+        stats.band = band;
         dnorm.resize(n_nodes);
         for (std::size_t n = 0; n < n_nodes; ++n) {
-            const double D = dmax > 0 ? std::min(1.0, d[n] / dmax) : 0.0;
+            const double D = dmax > band ? std::clamp((d[n] - band) / (dmax - band), 0.0, 1.0) : 0.0;
             dnorm[n] = static_cast<float>(D);
             h[n] = std::min(h[n], (lv - lb) * D + lb);
         }

@@ -179,17 +179,57 @@ TEST(DistanceField, NodesHoldTheDistanceToTheBoundaryAndTheFormula) {
                     ++inside;
                     EXPECT_EQ(f.node_labels()[f.index(i, j, k)], 1);
                 }
-                const double D = std::min(1.0, d / s.distance_max);
+                // D = 0 within the boundary band, then linear up to d_max
+                const double D = std::clamp((d - s.band) / (s.distance_max - s.band), 0.0, 1.0);
                 EXPECT_NEAR(f.distance()[f.index(i, j, k)], D, 1e-6) << p.transpose();
                 EXPECT_NEAR(f.node_value(i, j, k), (0.5 - 0.1) * D + 0.1, 1e-6);
             }
     EXPECT_GT(inside, 1000);
+    // the band is half a cell diagonal
+    EXPECT_NEAR(s.band, 0.5 * std::sqrt(3.0) * f.cell(), 1e-12);
     // trilinear between nodes; at the surface l_B, deep inside close to l_V
-    // (the interpolation is off by at most the field's slope times a cell)
-    EXPECT_NEAR(f(Vec3(0.0, 0.5, 0.5)), 0.1, (0.5 - 0.1) / s.distance_max * f.cell());
+    EXPECT_NEAR(f(Vec3(0.0, 0.5, 0.5)), 0.1, 1e-12);
+    EXPECT_NEAR(f(Vec3(0.5, 1.0, 0.3)), 0.1, 1e-12);
     EXPECT_GT(f(Vec3(0.5, 0.5, 0.5)), 0.45);
     // outside the grid: clamped, still finite and positive
     EXPECT_GT(f(Vec3(-10, 40, 3)), 0.0);
+}
+
+TEST(DistanceField, InterfacesGetTheBoundarySizeOnACurvedInterface) {
+    // A ball (label 2) in a box (label 1): at points of the interface facets the
+    // interpolated target is l_B up to the part of the slope the band does not
+    // absorb (corners of a cell lie within a cell diagonal of its points, the
+    // band holds half of it), and never more than the unbanded error.
+    const MeshData m = box_mesh(12, 1.0, [](const Vec3& c) {
+        return (c - Vec3(0.5, 0.5, 0.5)).norm() < 0.3 ? Label{2} : Label{1};
+    });
+    SizingSpec spec;
+    spec.boundary = 0.05;
+    spec.volume = 0.4;
+    spec.distance_grid = 24;
+    const SizingField f = SizingField::build(m, spec);
+    const auto& s = f.stats();
+    ASSERT_GT(s.band, 0.0);
+    const double slope = (spec.volume - spec.boundary) / (s.distance_max - s.band);
+    const double bound = slope * (std::sqrt(3.0) * f.cell() - s.band);
+    const TetMesh mesh = TetMesh::from_mesh_data(m);
+    int points = 0;
+    double worst = 0;
+    mesh.for_each_face([&](TetId t, int i) {
+        const Label a = mesh.label(t), b = mesh.label(mesh.neighbor(t, i));
+        if (a == b || std::max(a, b) <= 0) return;
+        Vec3 c[3];
+        for (int k = 0; k < 3; ++k) c[k] = mesh.position(mesh.vertex(t, kTetFace[i][k]));
+        for (const Vec3& w : {Vec3(Vec3::Constant(1.0 / 3.0)), Vec3(0.6, 0.2, 0.2), Vec3(0.2, 0.2, 0.6), Vec3(1, 0, 0)}) {
+            const double h = f(w[0] * c[0] + w[1] * c[1] + w[2] * c[2]);
+            EXPECT_GE(h, spec.boundary - 1e-12);
+            worst = std::max(worst, h - spec.boundary);
+            ++points;
+        }
+    });
+    EXPECT_GT(points, 1000);
+    EXPECT_LE(worst, bound + 1e-9);
+    EXPECT_LT(worst, slope * std::sqrt(3.0) * f.cell());  // what the field without the band allowed
 }
 
 TEST(DistanceField, RelativeSizesFollowTable3) {
@@ -252,7 +292,7 @@ TEST(DistanceField, MatchesTheBruteForceDistanceOnCurvedInterfaces) {
     spec.volume = 0.4;
     spec.distance_grid = 24;
     const SizingField f = SizingField::build(m, spec);
-    const double dmax = f.stats().distance_max;
+    const double dmax = f.stats().distance_max, band = f.stats().band;
     double worst = 0;
     for (int k = 0; k < f.nodes()[2]; ++k)
         for (int j = 0; j < f.nodes()[1]; ++j)
@@ -260,8 +300,8 @@ TEST(DistanceField, MatchesTheBruteForceDistanceOnCurvedInterfaces) {
                 const Vec3 p = f.node_position(i, j, k);
                 double d = std::numeric_limits<double>::infinity();
                 for (const auto& t : facets) d = std::min(d, (p - closest_on_triangle(p, t[0], t[1], t[2])).norm());
-                const double D = std::min(1.0, d / dmax);
-                worst = std::max(worst, std::abs(f.distance()[f.index(i, j, k)] - D) * dmax);
+                const double D = std::clamp((d - band) / (dmax - band), 0.0, 1.0);
+                worst = std::max(worst, std::abs(f.distance()[f.index(i, j, k)] - D) * (dmax - band));
             }
     EXPECT_LT(worst, 0.05 * f.cell()) << "cell " << f.cell();
 }
