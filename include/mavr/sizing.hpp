@@ -9,7 +9,8 @@
 //                    computed at the grid nodes with CGAL's AABB tree and
 //                    normalised by its maximum inside the materials;
 //                    l(x) = (l_V - l_B) D(x) + l_B. D is 0 within a band of
-//                    half a cell diagonal from the facets, then linear up to
+//                    half a cell diagonal (at most l_B / 4) from the facets,
+//                    then linear up to
 //                    the maximum: the trilinear interpolation of an unsigned
 //                    distance does not vanish on the surface, and without the
 //                    band interfaces got up to 2.2 l_B (quadDomainCube,

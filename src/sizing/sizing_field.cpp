@@ -28,8 +28,11 @@ double seconds_since(Clock::time_point t0) { return std::chrono::duration<double
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-/// Width of the boundary band held at l_B, in cell diagonals.
+/// Width of the boundary band held at l_B: half a cell diagonal, at most a
+/// quarter of l_B (a wider band only adds a layer of l_B tets: hand.mesh,
+/// whose cells are ~l_B, went from 0.14 to 0.44 of the uniform tets).
 constexpr double kBandCells = 0.5;
+constexpr double kBandBoundary = 0.25;
 
 bool positive_size(double h) { return std::isfinite(h) && h > 0; }
 
@@ -437,12 +440,13 @@ SizingField SizingField::build(const TetMesh& mesh, const SizingSpec& spec) {
             if (labels[n] > 0) dmax = std::max(dmax, d[n]);
         if (!(dmax > 0)) dmax = *std::max_element(d.begin(), d.end());
         stats.distance_max = dmax;
-        // The boundary band: D = 0 up to one cell diagonal from the facets.
+        // The boundary band: D = 0 up to half a cell diagonal from the facets.
         // Every corner of a cell holding an interface point lies within a
-        // cell diagonal of it, so the interpolated field is exactly l_B on the
-        // interfaces (the trilinear interpolation of an unsigned distance
-        // would otherwise give l_B + (l_V - l_B) O(cell / d_max) there).
-        const double band = std::min(kBandCells * std::sqrt(3.0) * g.cell, 0.5 * dmax);
+        // cell diagonal of it, so on the interfaces the interpolated field is
+        // off l_B by at most the slope times (cell diagonal - band), instead
+        // of the slope times a whole diagonal (the trilinear interpolation of
+        // an unsigned distance does not vanish on the surface).
+        const double band = std::min({kBandCells * std::sqrt(3.0) * g.cell, kBandBoundary * lb, 0.5 * dmax});
         stats.band = band;
         dnorm.resize(n_nodes);
         for (std::size_t n = 0; n < n_nodes; ++n) {

@@ -185,11 +185,13 @@ TEST(DistanceField, NodesHoldTheDistanceToTheBoundaryAndTheFormula) {
                 EXPECT_NEAR(f.node_value(i, j, k), (0.5 - 0.1) * D + 0.1, 1e-6);
             }
     EXPECT_GT(inside, 1000);
-    // the band is half a cell diagonal
-    EXPECT_NEAR(s.band, 0.5 * std::sqrt(3.0) * f.cell(), 1e-12);
+    // the band is half a cell diagonal, at most l_B / 4
+    EXPECT_NEAR(s.band, std::min(0.5 * std::sqrt(3.0) * f.cell(), 0.25 * 0.1), 1e-12);
     // trilinear between nodes; at the surface l_B, deep inside close to l_V
-    EXPECT_NEAR(f(Vec3(0.0, 0.5, 0.5)), 0.1, 1e-12);
-    EXPECT_NEAR(f(Vec3(0.5, 1.0, 0.3)), 0.1, 1e-12);
+    // (off by at most the slope times the part of a cell diagonal the band does not hold)
+    const double err = (0.5 - 0.1) / (s.distance_max - s.band) * (std::sqrt(3.0) * f.cell() - s.band);
+    EXPECT_NEAR(f(Vec3(0.0, 0.5, 0.5)), 0.1, err);
+    EXPECT_NEAR(f(Vec3(0.5, 1.0, 0.3)), 0.1, err);
     EXPECT_GT(f(Vec3(0.5, 0.5, 0.5)), 0.45);
     // outside the grid: clamped, still finite and positive
     EXPECT_GT(f(Vec3(-10, 40, 3)), 0.0);
