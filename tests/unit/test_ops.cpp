@@ -141,6 +141,18 @@ TEST(Split, ProtectedBoundaryEdgeIsRefused) {
               ops::SplitFailure::ProtectedBoundary);
 }
 
+TEST(Split, ImaginaryEdgeIsNotRefinedUnlessAsked) {
+    // Material for x < 2, imaginary (label 0) beyond: an edge deep in the
+    // imaginary region is refused by the loop's split, and split when asked.
+    Fixture f(cube_grid(4, [](int i, int, int) { return i < 2 ? 1 : 0; }));
+    const VertexId a = vertex_at(f.mesh, Vec3(3, 2, 2)), b = vertex_at(f.mesh, Vec3(3, 2, 1));
+    ASSERT_TRUE(f.mesh.find_edge(a, b).valid());
+    EXPECT_EQ(ops::split_edge(f.ctx, a, b, f.mesh.find_edge(a, b), {}), ops::SplitFailure::NotMaterial);
+    EXPECT_EQ(ops::split_edge(f.ctx, a, b, f.mesh.find_edge(a, b), {.require_material = false}),
+              ops::SplitFailure::None);
+    f.expect_valid_and_same_topology();
+}
+
 // ---- collapse: Table 1 -----------------------------------------------------
 
 namespace {
@@ -244,6 +256,23 @@ TEST(Collapse, EdgeTooLongIsRefused) {
     Fixture f(cube_grid(4, [](int, int, int) { return 1; }), 0.3);  // every new edge would exceed 4/3 * 0.3
     const VertexId a = vertex_at(f.mesh, Vec3(2, 2, 2)), b = vertex_at(f.mesh, Vec3(2, 2, 1));
     EXPECT_EQ(ops::collapse_edge(f.ctx, a, b), ops::CollapseFailure::EdgeTooLong);
+}
+
+TEST(Collapse, EdgeLengthTestCountsMaterialEdgesOnly) {
+    // The same short target, but the edge and its ring lie in the imaginary
+    // region (label 0): test 2 does not apply there (imaginary tets only have
+    // to stay valid), so the collapse is not refused for its new edges.
+    Fixture f(cube_grid(4, [](int i, int, int) { return i < 2 ? 1 : 0; }), 0.3);
+    const VertexId a = vertex_at(f.mesh, Vec3(3, 2, 2)), b = vertex_at(f.mesh, Vec3(3, 2, 1));
+    const std::size_t material = f.material_tets();
+    const ops::CollapseFailure result = ops::collapse_edge(f.ctx, a, b);
+    EXPECT_NE(result, ops::CollapseFailure::EdgeTooLong);
+    EXPECT_EQ(result, ops::CollapseFailure::None);
+    f.expect_valid_and_same_topology();
+    EXPECT_EQ(f.material_tets(), material);
+    // a material edge with the same geometry is refused
+    const VertexId c = vertex_at(f.mesh, Vec3(1, 2, 2)), d = vertex_at(f.mesh, Vec3(1, 2, 1));
+    EXPECT_EQ(ops::collapse_edge(f.ctx, c, d), ops::CollapseFailure::EdgeTooLong);
 }
 
 // ---- flips -----------------------------------------------------------------
