@@ -9,6 +9,7 @@
 
 #include <functional>
 #include <iosfwd>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -81,6 +82,10 @@ struct RemeshSummary {
     std::string features;         ///< what the feature pre-process did (empty: none)
     SizingFunction sizing;        ///< the target actually used (uniform or field)
     std::shared_ptr<const SizingStats> sizing_stats;  ///< when a sizing field was built
+    /// Why the loop's collapse attempts were refused, over the whole run
+    /// (reason -> count; "none" counts the collapses done): shows what keeps
+    /// short edges in the mesh.
+    std::map<std::string, std::size_t> collapse_attempts;
     double seconds = 0.0;
 };
 

@@ -36,16 +36,29 @@ struct ReportOutputs {
         app.add_option("--report", json, "Write the quality and topology report as JSON to this file");
         app.add_option("--svg", svg, "Write the dihedral-angle and radius-ratio histograms as an SVG picture");
     }
-    /// `cleanup`: the clean-up report, written under "cleanup" when not null.
-    void write(const QualityReport& report, const std::string& title, const nlohmann::json& cleanup = nullptr) const {
+    /// `extra`: sections added to the JSON report (e.g. "cleanup", "remesh").
+    void write(const QualityReport& report, const std::string& title, const nlohmann::json& extra = nullptr) const {
         if (!json.empty()) {
             nlohmann::json j = to_json(report);
-            if (!cleanup.is_null()) j["cleanup"] = cleanup;
+            if (extra.is_object())
+                for (const auto& [key, value] : extra.items()) j[key] = value;
             io::write_text_atomically(json, j.dump(1) + "\n");
         }
         if (!svg.empty()) io::write_text_atomically(svg, to_svg(report, title));
     }
 };
+
+/// The remesher's own record of a run: phases, collapse refusals, models used.
+nlohmann::json summary_json(const RemeshSummary& s) {
+    nlohmann::json phases = nlohmann::json::array();
+    for (const RemeshPhaseStats& p : s.phases)
+        phases.push_back({{"phase", p.phase}, {"iteration", p.iteration}, {"splits", p.splits},
+                          {"collapses", p.collapses}, {"flips", p.flips}, {"moves", p.moves}, {"tets", p.tets},
+                          {"min_dihedral", p.min_dihedral}, {"seconds", p.seconds}});
+    return {{"target_edge_length", s.target_edge_length}, {"imaginary_layer", s.imaginary_layer},
+            {"projection", s.projection}, {"features", s.features}, {"phases", phases},
+            {"collapse_attempts", s.collapse_attempts}, {"seconds", s.seconds}};
+}
 
 // ---- info ------------------------------------------------------------------
 struct InfoCommand {
@@ -374,7 +387,9 @@ struct RemeshCommand {
             }
             if (k + 1 == steps) {
                 if (!write_features.empty()) write_feature_file(write_features, result.input_features);
-                outputs.write(report, names[k], cleaned.json());
+                nlohmann::json extra = {{"remesh", summary_json(result.summary)}};
+                if (const nlohmann::json c = cleaned.json(); !c.is_null()) extra["cleanup"] = c;
+                outputs.write(report, names[k], extra);
             } else {
                 previous = result.mesh;
             }

@@ -101,7 +101,7 @@ std::size_t split_long_edges(ops::OpContext& ctx, const RemeshOptions& options) 
 /// too (never split): coarsening must clear the small imaginary tets that the
 /// layer has next to the boundary, or they block the boundary's collapses
 /// (hand.mesh at 2x: min dihedral 14 without, 28 with).
-std::size_t collapse_short_edges(ops::OpContext& ctx) {
+std::size_t collapse_short_edges(ops::OpContext& ctx, std::map<std::string, std::size_t>& attempts) {
     TetMesh& mesh = ctx.mesh;
     auto candidate = [&](VertexId a, VertexId b) {
         return !mesh.is_dummy(a) && !mesh.is_dummy(b) && ctx.too_short(mesh.position(a), mesh.position(b));
@@ -120,7 +120,9 @@ std::size_t collapse_short_edges(ops::OpContext& ctx) {
         if (!ctx.too_short(mesh.position(a), mesh.position(b))) continue;
         if (!mesh.find_edge(a, b).valid()) continue;
         VertexId survivor;
-        if (ops::collapse_edge(ctx, a, b, {}, &survivor) != ops::CollapseFailure::None) continue;
+        const ops::CollapseFailure result = ops::collapse_edge(ctx, a, b, {}, &survivor);
+        ++attempts[ops::to_string(result)];
+        if (result != ops::CollapseFailure::None) continue;
         ++collapses;
         mesh.vertex_neighbors(survivor, ring);
         for (VertexId w : ring)
@@ -477,7 +479,7 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
     for (int it = 1; it <= options.iterations; ++it) {
         const auto start = Clock::now();
         const std::size_t splits = split_long_edges(ctx, options);
-        const std::size_t collapses = collapse_short_edges(ctx);
+        const std::size_t collapses = collapse_short_edges(ctx, summary.collapse_attempts);
         const std::size_t flips = flip_pass(ctx, kFlipThreshold, options);
         const std::size_t moves = smooth_pass(ctx);
         record("iteration", it, splits, collapses, flips, moves, start);
