@@ -184,12 +184,17 @@ std::size_t smooth_pass(ops::OpContext& ctx) {
 }
 
 double min_dihedral(const TetMesh& mesh) {
-    double m = 180.0;
+    // A tet's smallest dihedral angle is below 70.53 degrees and its sine is
+    // one of the six min_sin_dihedral takes the minimum of, so it is at least
+    // asin(min_sin_dihedral): tets whose min sine reaches sin(m) cannot lower m
+    // and need no angles (acos) computed.
+    double m = 180.0, sin_m = 2.0;
     mesh.for_each_tet([&](TetId t) {
-        if (mesh.label(t) > 0) {
-            const auto c = mesh.corners(t);
-            m = std::min(m, min_dihedral_degrees(c[0], c[1], c[2], c[3]));
-        }
+        if (mesh.label(t) <= 0) return;
+        const auto c = mesh.corners(t);
+        if (min_sin_dihedral(c) >= sin_m) return;
+        m = std::min(m, min_dihedral_degrees(c[0], c[1], c[2], c[3]));
+        sin_m = m < 90.0 ? std::sin(m * 3.14159265358979323846 / 180.0) : 2.0;
     });
     return m;
 }
