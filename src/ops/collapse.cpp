@@ -172,11 +172,14 @@ bool length_test_may_pass(const OpContext& ctx, const std::vector<TetId>& ball_a
 // One placement of a collapse: `moving` disappears into `staying`, which ends
 // at p; with `both_move` (a midpoint) the other tets of ball(staying) see the
 // new position too. Checks tests 1 and 2 and the quality bound, and fills the
-// cavity plan. `shell` is sorted. Quality compares the worst tet of
-// ball(moving) + ball(staying) before and after.
+// cavity plan. `shell` is sorted. Quality: the worst material tet of
+// ball(moving) + ball(staying) may drop only while it stays acceptable, i.e.
+// no changed tet may fall below `quality_bound` = min(worst before,
+// acceptable); the unchanged tets of ball(staying) were part of "before", so
+// they never decide and are not evaluated.
 CollapseFailure check_placement(OpContext& ctx, const VertexStar& moving, const VertexStar& staying,
                                 const std::vector<TetId>& shell, const Vec3& p, bool both_move,
-                                const CollapseOptions& options) {
+                                const CollapseOptions& options, double quality_bound) {
     TetMesh& mesh = ctx.mesh;
     const VertexId a = moving.v, b = staying.v;
     for (TetId t : moving.ball)
@@ -206,10 +209,8 @@ CollapseFailure check_placement(OpContext& ctx, const VertexStar& moving, const 
     CavityPlan& plan = ctx.plan;
     plan.clear();
     plan.old_tets = moving.ball;
-    double old_quality = 1.0, new_quality = 1.0;
     auto pos = [&](VertexId v) { return v == a || v == b ? p : mesh.position(v); };
     for (TetId t : moving.ball) {
-        if (ctx.is_material(t)) old_quality = std::min(old_quality, min_sin_dihedral(mesh.corners(t)));
         if (in_shell(t)) continue;
         auto v = mesh.vertices(t);
         v[mesh.local_index(t, a)] = b;
@@ -217,22 +218,18 @@ CollapseFailure check_placement(OpContext& ctx, const VertexStar& moving, const 
     }
     auto check_tet = [&](const std::array<VertexId, 4>& v, Label label) {
         const Vec3 q0 = pos(v[0]), q1 = pos(v[1]), q2 = pos(v[2]), q3 = pos(v[3]);
-        if (orient3d(q0, q1, q2, q3) <= 0) return false;
-        if (label > 0) new_quality = std::min(new_quality, min_sin_dihedral(q0, q1, q2, q3));
-        return true;
+        if (orient3d(q0, q1, q2, q3) <= 0) return CollapseFailure::InvertedTet;
+        if (label > 0 && min_sin_dihedral(q0, q1, q2, q3) < quality_bound) return CollapseFailure::QualityLoss;
+        return CollapseFailure::None;
     };
     for (const auto& nt : plan.new_tets)
-        if (!is_dummy_label(nt.label) && !check_tet(nt.v, nt.label)) return CollapseFailure::InvertedTet;  // imaginary sub-labels are < -1
-    for (TetId t : staying.ball) {
-        if (mesh.is_dummy(t) || in_shell(t)) continue;
-        if (ctx.is_material(t)) old_quality = std::min(old_quality, min_sin_dihedral(mesh.corners(t)));
-        if (both_move) {
-            if (!check_tet(mesh.vertices(t), mesh.label(t))) return CollapseFailure::InvertedTet;
-        } else if (ctx.is_material(t)) {  // unchanged, and part of the region compared
-            new_quality = std::min(new_quality, min_sin_dihedral(mesh.corners(t)));
-        }
-    }
-    if (new_quality < old_quality && new_quality < ctx.quality.acceptable) return CollapseFailure::QualityLoss;
+        if (!is_dummy_label(nt.label))  // imaginary sub-labels are < -1
+            if (const CollapseFailure f = check_tet(nt.v, nt.label); f != CollapseFailure::None) return f;
+    if (both_move)
+        for (TetId t : staying.ball)
+            if (!mesh.is_dummy(t) && !in_shell(t))
+                if (const CollapseFailure f = check_tet(mesh.vertices(t), mesh.label(t)); f != CollapseFailure::None)
+                    return f;
     if (!plan_cavity(mesh, plan)) return CollapseFailure::NotManifold;
     return CollapseFailure::None;
 }
@@ -286,11 +283,16 @@ CollapseFailure collapse_edge(OpContext& ctx, VertexId a, VertexId b, const Coll
     struct Placement { const VertexStar* moving; const VertexStar* staying; bool midpoint; };
     std::array<Placement, 3> placements{{{&sa, &sb, kind == CollapseKind::Midpoint}, {&sa, &sb, false}, {&sb, &sa, false}}};
     const int count = kind == CollapseKind::Midpoint ? 3 : 1;
+    double worst_before = 1.0;  // of the material tets of both balls (the shell twice: harmless)
+    for (const VertexStar* s : {&sa, &sb})
+        for (TetId t : s->ball)
+            if (ctx.is_material(t)) worst_before = std::min(worst_before, min_sin_dihedral(mesh.corners(t)));
+    const double quality_bound = std::min(worst_before, ctx.quality.acceptable);
     CollapseFailure first_failure = CollapseFailure::None;
     for (int k = 0; k < count; ++k) {
         const auto& [moving, staying, midpoint] = placements[k];
         const Vec3 p = midpoint ? Vec3(0.5 * (mesh.position(a) + mesh.position(b))) : mesh.position(staying->v);
-        const CollapseFailure f = check_placement(ctx, *moving, *staying, shell, p, midpoint, options);
+        const CollapseFailure f = check_placement(ctx, *moving, *staying, shell, p, midpoint, options, quality_bound);
         if (f == CollapseFailure::None) {
             apply_cavity(mesh, ctx.plan);
             const VertexId gone = moving->v, kept = staying->v;
