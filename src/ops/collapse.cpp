@@ -278,11 +278,33 @@ CollapseFailure collapse_edge(OpContext& ctx, VertexId a, VertexId b, const Coll
 
     // Placements. Inclusion: onto the lower-dimensional vertex. Similarity:
     // the midpoint (Table 1), and when the midpoint fails its geometric tests,
-    // either end point: both are similarity collapses too (same kind, same
-    // labels), and trying them removes many short edges the midpoint cannot.
-    struct Placement { const VertexStar* moving; const VertexStar* staying; bool midpoint; };
-    std::array<Placement, 3> placements{{{&sa, &sb, kind == CollapseKind::Midpoint}, {&sa, &sb, false}, {&sb, &sa, false}}};
-    const int count = kind == CollapseKind::Midpoint ? 3 : 1;
+    // for two volume vertices the centroid of their joint one-ring (the
+    // collapse and the smoothing it is followed by, in one step: where the
+    // midpoint would leave a tet below the quality bound, the centroid often
+    // does not), then either end point: all are similarity collapses (same
+    // kind, same labels), and trying them removes many short edges the
+    // midpoint cannot.
+    struct Placement { const VertexStar* moving; const VertexStar* staying; bool both_move; Vec3 p; };
+    std::array<Placement, 4> placements;
+    int count = 0;
+    if (kind != CollapseKind::Midpoint) {
+        placements[count++] = {&sa, &sb, false, mesh.position(b)};
+    } else {
+        placements[count++] = {&sa, &sb, true, 0.5 * (mesh.position(a) + mesh.position(b))};
+        if (ctx.kind(a) == VertexKind::Volume && ctx.kind(b) == VertexKind::Volume) {
+            Vec3 sum = Vec3::Zero();
+            int n = 0;
+            for (const VertexStar* s : {&sa, &sb})
+                for (const auto& nb : s->neighbors)
+                    if (nb.w != a && nb.w != b && !mesh.is_dummy(nb.w) && (s == &sa || !sa.find(nb.w))) {
+                        sum += mesh.position(nb.w);
+                        ++n;
+                    }
+            if (n > 0) placements[count++] = {&sa, &sb, true, sum / n};
+        }
+        placements[count++] = {&sa, &sb, false, mesh.position(b)};
+        placements[count++] = {&sb, &sa, false, mesh.position(a)};
+    }
     double worst_before = 1.0;  // of the material tets of both balls (the shell twice: harmless)
     for (const VertexStar* s : {&sa, &sb})
         for (TetId t : s->ball)
@@ -290,9 +312,8 @@ CollapseFailure collapse_edge(OpContext& ctx, VertexId a, VertexId b, const Coll
     const double quality_bound = std::min(worst_before, ctx.quality.acceptable);
     CollapseFailure first_failure = CollapseFailure::None;
     for (int k = 0; k < count; ++k) {
-        const auto& [moving, staying, midpoint] = placements[k];
-        const Vec3 p = midpoint ? Vec3(0.5 * (mesh.position(a) + mesh.position(b))) : mesh.position(staying->v);
-        const CollapseFailure f = check_placement(ctx, *moving, *staying, shell, p, midpoint, options, quality_bound);
+        const auto& [moving, staying, both_move, p] = placements[k];
+        const CollapseFailure f = check_placement(ctx, *moving, *staying, shell, p, both_move, options, quality_bound);
         if (f == CollapseFailure::None) {
             apply_cavity(mesh, ctx.plan);
             const VertexId gone = moving->v, kept = staying->v;

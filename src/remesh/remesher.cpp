@@ -498,7 +498,7 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
     if (options.sliver_removal) {
         const auto start = Clock::now();
         const SliverStats s = remove_slivers(ctx, std::max(options.sliver_angle, options.min_angle));
-        record("slivers", s.rounds, 0, s.collapses, s.flips, s.moves, start);
+        record("slivers", s.rounds, s.splits, s.collapses, s.flips, s.moves, start);
     }
 
     // (no compact(): to_mesh_data numbers densely anyway, and the feature

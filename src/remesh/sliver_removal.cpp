@@ -4,6 +4,7 @@
 #include "ops/collapse.hpp"
 #include "ops/flip.hpp"
 #include "ops/smooth.hpp"
+#include "ops/split.hpp"
 
 #include <mavr/quality.hpp>
 
@@ -55,8 +56,45 @@ bool try_collapse(OpContext& ctx, TetId t) {
         if (l < shortest) { shortest = l; best = e; }
     }
     if (shortest * 3.0 > longest) return false;
-    return ops::collapse_edge(ctx, mesh.vertex(t, kTetEdge[best][0]), mesh.vertex(t, kTetEdge[best][1])) ==
-           ops::CollapseFailure::None;
+    return ops::collapse_edge(ctx, mesh.vertex(t, kTetEdge[best][0]), mesh.vertex(t, kTetEdge[best][1]),
+                              {.check_edge_length = false}) == ops::CollapseFailure::None;
+}
+
+// Caps and wedges on a long interior edge (smoothing can stretch an edge
+// after the last split pass, and an interior chord between two interface
+// vertices can neither collapse nor flip away): split it at its midpoint when
+// that alone raises the worst tet around it, then smooth the new vertex.
+bool try_split(OpContext& ctx, TetId t, VertexStar& star, std::vector<TetId>& shell) {
+    TetMesh& mesh = ctx.mesh;
+    int longest = -1;
+    double length = 0;
+    for (int e = 0; e < 6; ++e) {
+        const Vec3 &p = mesh.position(mesh.vertex(t, kTetEdge[e][0])), &q = mesh.position(mesh.vertex(t, kTetEdge[e][1]));
+        if (ctx.too_long(p, q) && (p - q).norm() > length) {
+            length = (p - q).norm();
+            longest = e;
+        }
+    }
+    if (longest < 0) return false;
+    const VertexId a = mesh.vertex(t, kTetEdge[longest][0]), b = mesh.vertex(t, kTetEdge[longest][1]);
+    mesh.edge_shell(a, b, t, shell);
+    const Vec3 m = 0.5 * (mesh.position(a) + mesh.position(b));
+    double before = 1.0, after = 1.0;
+    for (TetId u : shell) {
+        if (mesh.label(u) != mesh.label(t)) return false;  // interior edges only (no projection to foresee)
+        auto c = mesh.corners(u);
+        before = std::min(before, min_sin_dihedral(c));
+        const int ia = mesh.local_index(u, a), ib = mesh.local_index(u, b);
+        auto lower = c, upper = c;
+        lower[ib] = m;
+        upper[ia] = m;
+        after = std::min({after, min_sin_dihedral(lower), min_sin_dihedral(upper)});
+    }
+    if (!(after > before + ctx.quality.flip_gain)) return false;
+    VertexId created;
+    if (ops::split_edge(ctx, a, b, t, {}, &created) != ops::SplitFailure::None) return false;
+    ops::smooth_vertex(ctx, created, star, ops::MoveAcceptance::Improving);
+    return true;
 }
 
 // Moves a vertex of t away from its opposite face (tangentially and back on
@@ -96,6 +134,7 @@ SliverStats remove_slivers(OpContext& ctx, double min_angle_degrees) {
     TetMesh& mesh = ctx.mesh;
     SliverStats stats;
     VertexStar star;
+    std::vector<TetId> shell;
     constexpr int kMaxRounds = 10;
     for (int round = 1; round <= kMaxRounds; ++round) {
         std::vector<TetId> bad;
@@ -110,6 +149,7 @@ SliverStats remove_slivers(OpContext& ctx, double min_angle_degrees) {
             if (!mesh.is_alive(t) || mesh.is_dummy(t) || min_angle_of(mesh, t) >= min_angle_degrees) continue;
             if (try_flips(ctx, t)) { ++stats.flips; ++improved; continue; }
             if (try_collapse(ctx, t)) { ++stats.collapses; ++improved; continue; }
+            if (try_split(ctx, t, star, shell)) { ++stats.splits; ++improved; continue; }
             if (try_moves(ctx, t, star)) { ++stats.moves; ++improved; }
         }
         if (improved == 0) break;

@@ -15,7 +15,7 @@ namespace mavr {
 
 struct SliverStats {
     int rounds = 0;
-    std::size_t flips = 0, collapses = 0, moves = 0;
+    std::size_t flips = 0, collapses = 0, splits = 0, moves = 0;
     std::size_t remaining = 0;  ///< tets still under the bound
 };
 
