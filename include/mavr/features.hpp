@@ -11,11 +11,16 @@
 //     ...
 //     corner x y z         one corner (a vertex kept exactly)
 //
-// Every point must be a vertex of the mesh being remeshed (matched to the
-// nearest vertex within 1e-6 of the bounding-box diagonal) and consecutive
-// points must be joined by a mesh edge. A Medit file (.mesh/.meshb) with
-// Vertices, Edges (with references), Corners and RequiredVertices is read the
-// same way, by coordinates.
+// A point within 1e-6 of the bounding-box diagonal of a mesh vertex is that
+// vertex. Any other point (and corner) must lie on an interface or the outer
+// boundary (within a quarter of the nearest facet's longest edge): it is
+// inserted there as a new vertex, at the point exactly when no tet inverts.
+// Consecutive points are joined by their mesh edge or else by a path of
+// interface edges near the segment; the remesher then keeps the chain as one
+// 1-junction and slides its vertices onto the polyline (a polyline through a
+// volume must follow mesh edges). A Medit file (.mesh/.meshb) with Vertices,
+// Edges (with references), Corners and RequiredVertices is read the same way,
+// by coordinates.
 #pragma once
 
 #include <mavr/types.hpp>
@@ -63,8 +68,9 @@ struct FeatureOptions {
     /// Use the input's own Edges (+Ridges), Corners and RequiredVertices sections.
     bool use_input_features = false;
     FeatureSet curves;       ///< user polylines and corners (--feature-curves)
-    /// The input feature vertices (user polylines and detected creases) become
-    /// corners: kept at their exact input position.
+    /// The input feature vertices (the points of user polylines, the vertices
+    /// of input Edges and detected creases) become corners: kept at their
+    /// exact input position.
     bool freeze_vertices = false;
     /// Crease edges that do not bound a region (an open crease dying out on a
     /// smooth surface, a sharp stretch of a merged VSA border) are kept as

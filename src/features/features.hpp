@@ -18,6 +18,7 @@
 #include <mavr/tet_mesh.hpp>
 
 #include <array>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -88,10 +89,38 @@ LabellingStats label_imaginary_tets(TetMesh& mesh, const OuterBoundary& boundary
 void tag_polylines(const std::vector<std::array<VertexId, 2>>& edges, const std::vector<Label>& refs,
                    const std::vector<VertexId>& corners, EdgeTags& tags);
 
+/// The polylines and corners of a feature file embedded into the mesh
+/// (embed_curves.cpp): every point snapped to a vertex, inserted on its
+/// interface facet or edge where there is none, consecutive points joined by
+/// a mesh edge or a path of interface edges.
+struct EmbeddedPolylines {
+    std::vector<std::array<VertexId, 2>> edges;  ///< the chains' edges
+    std::vector<Label> refs;                     ///< per edge: its file polyline's reference
+    std::map<Label, std::vector<Vec3>> geometry; ///< per reference: the file polyline's points
+    std::vector<VertexId> points;                ///< the vertex of every polyline point
+    std::vector<VertexId> corners;               ///< the vertex of every file corner
+    std::vector<VertexId> turns;                 ///< points where the polyline turns by more than the angle
+    std::size_t on_faces = 0, on_edges = 0;      ///< vertices inserted in a facet, on an edge
+    std::size_t projected = 0;                   ///< of those, not at the exact point (it would invert a tet)
+    double projected_distance = 0;               ///< largest distance of those to their point
+    std::size_t path_edges = 0;
+    std::size_t crossings = 0;                   ///< vertices inserted where a segment crosses a facet edge
+    std::size_t cut_fallbacks = 0;               ///< segments (partly) joined by a shortest path instead
+    std::size_t moved = 0;                       ///< extra chain vertices moved towards the curve
+    double left_distance = 0;                    ///< largest distance of an extra vertex to its place after that
+};
+/// Embeds `set` (errors name its file and line). Tagged edges of `tags` are
+/// avoided by the paths and stay tagged when split. `turn_angle`: degrees.
+EmbeddedPolylines embed_polylines(TetMesh& mesh, const FeatureSet& set, double turn_angle, EdgeTags& tags);
+
 struct Prepared {
     EdgeTags tags;
     std::vector<VertexId> corners;  ///< vertices that must be corners (user corners, frozen vertices)
     FeatureSet input_features;      ///< detected creases and user curves as polylines
+    /// Per polyline id (tag) of a --feature-curves polyline: the user's
+    /// points, the remesher's model of that curve (the chain of mesh edges is
+    /// only near it where the points were free).
+    std::map<std::int32_t, std::vector<Vec3>> curve_geometry;
     std::string summary;
 };
 /// Runs the feature pre-process on the remesher's mesh (built from `data`,

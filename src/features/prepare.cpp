@@ -16,59 +16,6 @@ namespace {
 
 using Edge = std::array<VertexId, 2>;
 
-// Nearest mesh vertex to a point, within a tolerance (a hash grid).
-class VertexLocator {
-public:
-    VertexLocator(const TetMesh& mesh, double tolerance) : mesh_(mesh), cell_(std::max(tolerance, 1e-300)), tol_(tolerance) {
-        mesh.for_each_vertex([&](VertexId v) {
-            if (!mesh.is_dummy(v)) grid_[key(cell_of(mesh.position(v)))].push_back(v);
-        });
-    }
-    /// The nearest vertex within the tolerance (invalid if none).
-    VertexId find(const Vec3& p) const {
-        const auto c = cell_of(p);
-        VertexId best;
-        double best_d = tol_;
-        for (int dx = -1; dx <= 1; ++dx)
-            for (int dy = -1; dy <= 1; ++dy)
-                for (int dz = -1; dz <= 1; ++dz) {
-                    const auto it = grid_.find(key({c[0] + dx, c[1] + dy, c[2] + dz}));
-                    if (it == grid_.end()) continue;
-                    for (VertexId v : it->second) {
-                        const double d = (mesh_.position(v) - p).norm();
-                        if (d <= best_d && (!best.valid() || d < best_d || v < best)) {
-                            best_d = d;
-                            best = v;
-                        }
-                    }
-                }
-        return best;
-    }
-
-private:
-    std::array<std::int64_t, 3> cell_of(const Vec3& p) const {
-        return {static_cast<std::int64_t>(std::floor(p.x() / cell_)), static_cast<std::int64_t>(std::floor(p.y() / cell_)),
-                static_cast<std::int64_t>(std::floor(p.z() / cell_))};
-    }
-    static std::uint64_t key(const std::array<std::int64_t, 3>& c) {
-        return static_cast<std::uint64_t>(c[0]) * 73856093u ^ static_cast<std::uint64_t>(c[1]) * 19349663u ^
-               static_cast<std::uint64_t>(c[2]) * 83492791u;
-    }
-    const TetMesh& mesh_;
-    double cell_, tol_;
-    std::unordered_map<std::uint64_t, std::vector<VertexId>> grid_;
-};
-
-double diagonal(const TetMesh& mesh) {
-    Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
-    mesh.for_each_vertex([&](VertexId v) {
-        if (mesh.is_dummy(v)) return;
-        lo = lo.cwiseMin(mesh.position(v));
-        hi = hi.cwiseMax(mesh.position(v));
-    });
-    return (hi - lo).norm();
-}
-
 // Vertices where a polyline turns by more than `angle` degrees: a 1-junction
 // vertex slides along its curve and would cut such a tip off, so they are
 // kept as corners.
@@ -183,50 +130,49 @@ Prepared prepare_features(TetMesh& mesh, const MeshData& data, const FeatureOpti
         notes.push_back(fmt::format("input sections: {} edges, {} corners, {} required vertices", data.edges.size(),
                                     data.corners.size(), data.required_vertices.size()));
     }
+    std::map<Label, std::vector<Vec3>> file_geometry;  // reference of a file polyline -> its points
     if (!options.curves.empty()) {
-        const double tol = 1e-6 * diagonal(mesh);
-        const VertexLocator locate(mesh, tol);
+        const double turn = options.angle > 0 ? options.angle : 40.0;
+        EmbeddedPolylines e = embed_polylines(mesh, options.curves, turn, out.tags);
+        user_edges.insert(user_edges.end(), e.edges.begin(), e.edges.end());
+        user_refs.insert(user_refs.end(), e.refs.begin(), e.refs.end());
+        out.corners.insert(out.corners.end(), e.corners.begin(), e.corners.end());
+        out.corners.insert(out.corners.end(), e.turns.begin(), e.turns.end());
+        if (options.freeze_vertices) frozen.insert(frozen.end(), e.points.begin(), e.points.end());
+        file_geometry = std::move(e.geometry);
         const std::string& src = options.curves.source.empty() ? std::string("feature curves") : options.curves.source;
-        auto vertex_at = [&](const Vec3& p, std::size_t line, const std::string& what) {
-            const VertexId v = locate.find(p);
-            if (!v.valid())
-                throw Error(fmt::format("{}:{}: {} ({} {} {}) is not a vertex of the mesh (tolerance {:g})", src, line,
-                                        what, p.x(), p.y(), p.z(), tol));
-            return v;
-        };
-        Label next_ref = std::numeric_limits<Label>::max() / 2;  // one reference per file polyline
-        for (const auto& pl : options.curves.polylines) {
-            ++next_ref;
-            VertexId prev;
-            for (std::size_t k = 0; k < pl.points.size(); ++k) {
-                const std::size_t line = pl.line ? pl.line + 1 + k : 0;
-                const VertexId v = vertex_at(pl.points[k], line, fmt::format("point {}", k + 1));
-                if (prev.valid()) {
-                    check_edge(prev, v, fmt::format("{}:{}: points {} and {}", src, line, k, k + 1));
-                    user_edges.push_back({prev, v});
-                    user_refs.push_back(next_ref);
-                }
-                prev = v;
-            }
-        }
-        for (std::size_t i = 0; i < options.curves.corners.size(); ++i)
-            out.corners.push_back(vertex_at(options.curves.corners[i],
-                                            i < options.curves.corner_lines.size() ? options.curves.corner_lines[i] : 0,
-                                            "corner"));
-        notes.push_back(fmt::format("{}: {} polylines, {} corners", src, options.curves.polylines.size(),
-                                    options.curves.corners.size()));
+        std::string note = fmt::format("{}: {} polylines, {} corners", src, options.curves.polylines.size(),
+                                       options.curves.corners.size());
+        if (e.on_faces + e.on_edges > 0)
+            note += fmt::format(" ({} points inserted in facets, {} on edges, {} chain edges, {} vertices where "
+                                "the curve crosses an edge, {} shortest paths, {} of their vertices moved onto the "
+                                "curve, up to {:g} left{})",
+                                e.on_faces, e.on_edges, e.path_edges, e.crossings, e.cut_fallbacks, e.moved,
+                                e.left_distance,
+                                e.projected ? fmt::format(", {} put on the surface up to {:g} from their point: at "
+                                                          "the point a tet would invert",
+                                                          e.projected, e.projected_distance)
+                                            : std::string());
+        notes.push_back(note);
     }
     if (!user_edges.empty()) {
         EdgeTags user;
         tag_polylines(user_edges, user_refs, out.corners, user);
         std::int32_t offset = 0;
         out.tags.for_each([&](VertexId, VertexId, std::int32_t id) { offset = std::max(offset, id); });
+        std::map<std::int32_t, Label> ref_of;  // polyline id -> reference
+        for (std::size_t i = 0; i < user_edges.size(); ++i) ref_of[user.get(user_edges[i][0], user_edges[i][1])] = user_refs[i];
         std::vector<std::int32_t> ids;
         const auto chains = tagged_chains(user, &ids);
         user.for_each([&](VertexId a, VertexId b, std::int32_t id) { out.tags.set(a, b, id + offset); });
         for (std::size_t c = 0; c < chains.size(); ++c) {
-            sharp_turns(mesh, chains[c], options.angle > 0 ? options.angle : 40.0, out.corners);
             out.input_features.polylines.push_back(to_polyline(mesh, chains[c], ids[c]));
+            const auto g = file_geometry.find(ref_of[ids[c]]);
+            if (g != file_geometry.end()) {  // a file polyline: its turns and frozen points are the user's points
+                out.curve_geometry[ids[c] + offset] = g->second;
+                continue;
+            }
+            sharp_turns(mesh, chains[c], options.angle > 0 ? options.angle : 40.0, out.corners);
             if (options.freeze_vertices) frozen.insert(frozen.end(), chains[c].begin(), chains[c].end());
         }
     }

@@ -43,7 +43,10 @@ SplitFailure split_edge(OpContext& ctx, VertexId a, VertexId b, TetId start, con
     // 1-junction curve, so that refining recovers the input's detail (section
     // 3.5); the midpoint when that position would invert a tet.
     std::optional<Vec3> projected;
-    if (boundary && options.project) {
+    const std::int32_t tag = ctx.tags ? ctx.tags->get(a, b) : 0;
+    if (tag != 0 && options.project && ctx.curves) {  // a user polyline: onto its curve (issue 5)
+        projected = ctx.curves->project(EdgeTags::curve_key(tag), m);
+    } else if (boundary && options.project) {
         std::vector<Label> labels;
         for (TetId t : shell) labels.push_back(mesh.label(t));
         std::sort(labels.begin(), labels.end());
@@ -81,12 +84,11 @@ SplitFailure split_edge(OpContext& ctx, VertexId a, VertexId b, TetId start, con
         return SplitFailure::NotManifold;
     }
     apply_cavity(mesh, plan);
-    if (ctx.tags)  // a split tagged edge stays tagged: both halves carry its polyline id
-        if (const std::int32_t tag = ctx.tags->get(a, b)) {
-            ctx.tags->erase(a, b);
-            ctx.tags->set(a, mv, tag);
-            ctx.tags->set(mv, b, tag);
-        }
+    if (tag != 0) {  // a split tagged edge stays tagged: both halves carry its polyline id
+        ctx.tags->erase(a, b);
+        ctx.tags->set(a, mv, tag);
+        ctx.tags->set(mv, b, tag);
+    }
     build_star(mesh, mv, ctx.scratch[0], ctx.tags);
     ctx.set_kind(mv, classify(mesh, ctx.scratch[0]));
     if (created) *created = mv;

@@ -2,7 +2,8 @@
 // divides every tet around the edge in two; both halves keep the tet's label,
 // and the new vertex gets S(v) = S(e) (its kind follows from its star). On a
 // boundary edge the vertex is put on the MLS interface (or the 1-junction
-// curve) when that keeps every tet positive.
+// curve; a tagged user polyline's edge: on that polyline) when that keeps
+// every tet positive.
 #pragma once
 
 #include "ops/context.hpp"

@@ -240,11 +240,25 @@ void for_each_feature_segment(const TetMesh& mesh, const EdgeTags* tags, F&& f) 
     });
 }
 
-FeatureCurves feature_curves(const TetMesh& mesh, const EdgeTags* tags) {
+using CurveGeometry = std::map<std::int32_t, std::vector<Vec3>>;
+
+/// Whether a segment of `for_each_feature_segment` belongs to a user polyline
+/// whose model is its own points (a --feature-curves polyline, issue 5).
+bool has_geometry(const std::vector<Label>& labels, const CurveGeometry& geometry) {
+    return labels.size() == 2 && labels.front() == EdgeTags::curve_key(0).front() && geometry.count(labels.back());
+}
+/// The user's points of those polylines, as their curves.
+void add_geometry(const CurveGeometry& geometry, FeatureCurves& curves) {
+    for (const auto& [id, points] : geometry)
+        for (std::size_t k = 0; k + 1 < points.size(); ++k) curves.add_segment(EdgeTags::curve_key(id), points[k], points[k + 1]);
+}
+
+FeatureCurves feature_curves(const TetMesh& mesh, const EdgeTags* tags, const CurveGeometry& geometry) {
     FeatureCurves curves;
     for_each_feature_segment(mesh, tags, [&](const std::vector<Label>& labels, const Vec3& p, const Vec3& q) {
-        curves.add_segment(labels, p, q);
+        if (!has_geometry(labels, geometry)) curves.add_segment(labels, p, q);
     });
+    add_geometry(geometry, curves);
     curves.finalize();
     return curves;
 }
@@ -263,13 +277,15 @@ std::vector<Label> outside_merged(std::vector<Label> labels) {
     return labels;
 }
 
-FeatureCurves reference_feature_curves(const TetMesh& reference, const TetMesh& mesh, const EdgeTags* tags) {
+FeatureCurves reference_feature_curves(const TetMesh& reference, const TetMesh& mesh, const EdgeTags* tags,
+                                       const CurveGeometry& geometry) {
     FeatureCurves curves;
+    add_geometry(geometry, curves);
     std::map<std::vector<Label>, std::vector<std::vector<Label>>> current;  // merged -> the mesh's sets
     for_each_feature_segment(mesh, tags, [&](const std::vector<Label>& labels, const Vec3& p, const Vec3& q) {
         const bool user_curve = labels.front() == EdgeTags::curve_key(0).front();  // the mesh's own
         if (labels.back() <= 0 || user_curve) {
-            curves.add_segment(labels, p, q);
+            if (!has_geometry(labels, geometry)) curves.add_segment(labels, p, q);
             return;
         }
         auto& sets = current[outside_merged(labels)];
@@ -420,8 +436,9 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
         return MlsModel::build(points, boundary_facets(mesh), {.projection = options.projection});
     }();
     summary.projection = projection_name(mls.projection());
-    const FeatureCurves curves = reference_mesh ? reference_feature_curves(*reference_mesh, mesh, &feature_prep.tags)
-                                                : feature_curves(mesh, &feature_prep.tags);
+    const FeatureCurves curves =
+        reference_mesh ? reference_feature_curves(*reference_mesh, mesh, &feature_prep.tags, feature_prep.curve_geometry)
+                       : feature_curves(mesh, &feature_prep.tags, feature_prep.curve_geometry);
     {
         std::size_t count[4] = {0, 0, 0, 0};
         for (std::size_t v = 0; v < kinds.size(); ++v)

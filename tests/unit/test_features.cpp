@@ -1,5 +1,6 @@
 // Features (issue 5): crease detection by angle and by VSA on a cube and a
 // cylinder, the imaginary-tet labelling, user polylines from every source,
+// free polylines (points anywhere on a surface) embedded into the mesh,
 // the Table 2 rules on tagged edges, malformed feature files, and remeshing
 // runs that must keep creases and user curves.
 #include "features/features.hpp"
@@ -11,6 +12,7 @@
 
 #include <mavr/features.hpp>
 #include <mavr/io.hpp>
+#include <mavr/predicates.hpp>
 #include <mavr/remesh.hpp>
 #include <mavr/tet_mesh.hpp>
 
@@ -19,8 +21,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <fstream>
 #include <numbers>
@@ -339,7 +343,7 @@ TEST(UserFeatures, PolylineTextAndMeditFeatureFiles) {
         EXPECT_EQ(tagged_edges(p), 4u) << name;
     }
     // a point off the mesh, named by file and line
-    std::ofstream(dir / "off.txt") << "# a comment\npolyline 2\n0 0 0\n0.1 0.0 0.0\n";
+    std::ofstream(dir / "off.txt") << "# a comment\npolyline 2\n0 0 0\n0.5 0.4 0.6\n";  // in the volume
     FeatureOptions options;
     options.curves = read_feature_file(dir / "off.txt");
     TetMesh mesh = TetMesh::from_mesh_data(data);
@@ -396,6 +400,233 @@ TEST(UserFeatures, MalformedFilesNameFileAndLine) {
     } catch (const Error& e) {
         EXPECT_NE(std::string(e.what()).find("/nonexistent/features.txt"), std::string::npos);
     }
+}
+
+// ---- free polylines (points anywhere on an interface) -------------------------
+
+namespace {
+/// Euler characteristics of the material tets (V - E + F - T, every label > 0
+/// together) and of their boundary surface (V - E + F).
+std::array<long, 2> euler(const TetMesh& mesh) {
+    std::set<std::array<std::uint32_t, 3>> faces, surface;
+    std::set<std::array<std::uint32_t, 2>> edges, surface_edges;
+    std::set<std::uint32_t> vertices, surface_vertices;
+    long tets = 0;
+    mesh.for_each_tet([&](TetId t) {
+        if (mesh.label(t) <= 0) return;
+        ++tets;
+        for (int i = 0; i < 4; ++i) {
+            std::array<std::uint32_t, 3> f;
+            for (int k = 0; k < 3; ++k) f[k] = mesh.vertex(t, kTetFace[i][k]).value;
+            std::sort(f.begin(), f.end());
+            faces.insert(f);
+            if (mesh.label(mesh.neighbor(t, i)) <= 0) surface.insert(f);
+        }
+    });
+    for (const auto& f : faces)
+        for (int k = 0; k < 3; ++k) {
+            vertices.insert(f[k]);
+            edges.insert({std::min(f[k], f[(k + 1) % 3]), std::max(f[k], f[(k + 1) % 3])});
+        }
+    for (const auto& f : surface)
+        for (int k = 0; k < 3; ++k) {
+            surface_vertices.insert(f[k]);
+            surface_edges.insert({std::min(f[k], f[(k + 1) % 3]), std::max(f[k], f[(k + 1) % 3])});
+        }
+    return {static_cast<long>(vertices.size() - edges.size() + faces.size()) - tets,
+            static_cast<long>(surface_vertices.size() - surface_edges.size() + surface.size())};
+}
+
+double material_volume(const TetMesh& mesh) {
+    double v = 0;
+    mesh.for_each_tet([&](TetId t) {
+        if (mesh.label(t) > 0) {
+            const auto c = mesh.corners(t);
+            v += signed_volume(c[0], c[1], c[2], c[3]);
+        }
+    });
+    return v;
+}
+
+bool all_positive(const TetMesh& mesh) {
+    bool ok = true;
+    mesh.for_each_tet([&](TetId t) {
+        if (mesh.is_dummy(t)) return;
+        const auto c = mesh.corners(t);
+        ok = ok && orient3d(c[0], c[1], c[2], c[3]) > 0;
+    });
+    return ok;
+}
+
+/// The tagged edges as a graph: checks they form one simple open chain and
+/// returns its vertices from `start` (empty if not one chain).
+std::vector<VertexId> tagged_chain(const EdgeTags& tags, VertexId start) {
+    std::map<VertexId, std::vector<VertexId>> adj;
+    tags.for_each([&](VertexId a, VertexId b, std::int32_t) {
+        adj[a].push_back(b);
+        adj[b].push_back(a);
+    });
+    std::vector<VertexId> chain{start};
+    std::set<VertexId> seen{start};
+    if (!adj.count(start) || adj[start].size() != 1) return {};
+    for (VertexId prev{}, cur = start;;) {
+        VertexId next{};
+        for (VertexId w : adj[cur])
+            if (w != prev && !seen.count(w)) next = w;
+        if (!next.valid()) break;
+        if (adj[next].size() > 2) return {};
+        chain.push_back(next);
+        seen.insert(next);
+        prev = cur;
+        cur = next;
+    }
+    return chain.size() == adj.size() ? chain : std::vector<VertexId>{};
+}
+
+/// A polyline over cube_grid(4)'s bottom face (z = 0) and its side x = 1:
+/// points inside facets, at the midpoint of a face edge and at the midpoint
+/// of a cube edge (a crease), none at a vertex, consecutive points far apart.
+const char* kFreeCurve =
+    "# free curve\n"
+    "polyline 6 3\n"
+    "0.08 0.15 0\n"      // inside a facet of the bottom
+    "0.375 0.25 0\n"     // midpoint of the grid edge (0.25,0.25,0)-(0.5,0.25,0)
+    "0.62 0.41 0\n"      // inside a facet
+    "1 0.625 0\n"        // midpoint of the cube edge (1,0.5,0)-(1,0.75,0)
+    "1 0.6 0.3\n"        // inside a facet of the side x = 1
+    "1 0.81 0.7\n";
+}  // namespace
+
+TEST(FreePolylines, PointsInFacetsAndOnEdgesAreEmbeddedAsOneTaggedChain) {
+    for (bool layer : {true, false}) {
+        const MeshData data = cube_grid(4);
+        TetMesh mesh = layer ? with_layer(data) : TetMesh::from_mesh_data(data);
+        const auto before = euler(mesh);
+        const double volume = material_volume(mesh);
+        const std::size_t vertices = mesh.num_vertices();
+        FeatureOptions options;
+        options.curves = parse_feature_polylines(kFreeCurve, "free.txt");
+        const auto p = features::prepare_features(mesh, data, options);
+        EXPECT_TRUE(mesh.validate().ok()) << mesh.validate().summary();
+        EXPECT_TRUE(all_positive(mesh));
+        // the topology is the input's: same Euler characteristics, same volume
+        EXPECT_EQ(euler(mesh), before);
+        EXPECT_NEAR(material_volume(mesh), volume, 1e-12);
+        // every point is a vertex at its exact coordinates (the faces are planar)
+        std::vector<VertexId> at;
+        for (const Vec3& x : options.curves.polylines[0].points) {
+            at.push_back(vertex_at(mesh, x));
+            ASSERT_TRUE(at.back().valid()) << x.transpose();
+        }
+        // the tagged edges are one simple chain through the points, in order,
+        // on the cube's surface
+        const auto chain = tagged_chain(p.tags, at.front());
+        ASSERT_FALSE(chain.empty());
+        EXPECT_EQ(chain.back(), at.back());
+        std::size_t next = 0;
+        for (VertexId v : chain) {
+            if (next < at.size() && v == at[next]) ++next;
+            const Vec3& x = mesh.position(v);
+            int on = 0;
+            for (int k = 0; k < 3; ++k) on += (std::abs(x[k]) < 1e-12 || std::abs(x[k] - 1) < 1e-12) ? 1 : 0;
+            EXPECT_GE(on, 1) << x.transpose();
+        }
+        EXPECT_EQ(next, at.size());  // visited in the polyline's order
+        // the new vertices: one per point (none was a vertex) and one where
+        // the curve crosses an edge, all on the chain
+        std::size_t on_chain = 0;
+        for (VertexId v : chain)
+            on_chain += std::none_of(data.points.begin(), data.points.end(),
+                                     [&](const Vec3& x) { return x == mesh.position(v); });
+        EXPECT_GT(on_chain, 6u);
+        EXPECT_EQ(mesh.num_vertices() - vertices, on_chain);
+        // its ends are corners, and so is the point on the cube edge where
+        // the user's polyline turns by 92 degrees; the other vertices are
+        // feature vertices; the curve model is the user's polyline
+        auto kinds = classify_all(mesh, &p.tags);
+        features::apply_corners(p, kinds);
+        EXPECT_EQ(kinds[at.front().index()], VertexKind::Corner);
+        EXPECT_EQ(kinds[at.back().index()], VertexKind::Corner);
+        EXPECT_EQ(kinds[at[3].index()], VertexKind::Corner);
+        for (std::size_t k = 1; k + 1 < chain.size(); ++k)
+            if (chain[k] != at[3])
+                EXPECT_EQ(kinds[chain[k].index()], VertexKind::Feature) << mesh.position(chain[k]).transpose();
+        ASSERT_FALSE(p.curve_geometry.empty());  // one entry per piece between corners
+        for (const auto& [id, points] : p.curve_geometry) EXPECT_EQ(points, options.curves.polylines[0].points);
+        EXPECT_NE(p.summary.find("inserted"), std::string::npos) << p.summary;
+        // the same file again on the embedded mesh: every point is now a vertex
+        TetMesh again = std::move(mesh);
+        const std::size_t n = again.num_vertices();
+        const auto q = features::prepare_features(again, data, options);
+        EXPECT_EQ(again.num_vertices(), n);
+        EXPECT_EQ(q.tags.size(), p.tags.size());
+    }
+}
+
+TEST(FreePolylines, ClosedCurveCrossingAnotherAndFreezing) {
+    const MeshData data = cube_grid(4);
+    TetMesh mesh = with_layer(data);
+    const auto before = euler(mesh);
+    // a closed loop around the bottom face and a line crossing it
+    FeatureOptions options;
+    options.curves = parse_feature_polylines("polyline 5\n0.2 0.2 0\n0.8 0.21 0\n0.79 0.8 0\n0.18 0.77 0\n"
+                                             "0.2 0.2 0\npolyline 2\n0.5 0.05 0\n0.52 0.95 0\n",
+                                             "loops.txt");
+    options.freeze_vertices = true;
+    const auto p = features::prepare_features(mesh, data, options);
+    EXPECT_TRUE(mesh.validate().ok());
+    EXPECT_TRUE(all_positive(mesh));
+    EXPECT_EQ(euler(mesh), before);
+    // degree of every tagged vertex: 2 on the loop, 1 at the line's ends, 4 at the two crossings
+    std::map<VertexId, int> degree;
+    p.tags.for_each([&](VertexId a, VertexId b, std::int32_t) { ++degree[a], ++degree[b]; });
+    int ends = 0, crossings = 0;
+    for (const auto& [v, d] : degree) {
+        EXPECT_TRUE(d == 1 || d == 2 || d == 4) << d;
+        ends += d == 1;
+        crossings += d == 4;
+    }
+    EXPECT_EQ(ends, 2);
+    EXPECT_EQ(crossings, 2);
+    auto kinds = classify_all(mesh, &p.tags);
+    features::apply_corners(p, kinds);
+    for (const auto& [v, d] : degree)
+        if (d != 2) EXPECT_EQ(kinds[v.index()], VertexKind::Corner);
+    // frozen: every user point is a corner at its coordinates
+    for (const auto& pl : options.curves.polylines)
+        for (const Vec3& x : pl.points) {
+            const VertexId v = vertex_at(mesh, x);
+            ASSERT_TRUE(v.valid());
+            EXPECT_EQ(kinds[v.index()], VertexKind::Corner);
+        }
+}
+
+TEST(FreePolylines, PointsOffTheSurfaceNameFileLineAndDistance) {
+    const MeshData data = cube_grid(4);
+    auto message = [&](const std::string& text) {
+        TetMesh mesh = with_layer(data);
+        FeatureOptions options;
+        options.curves = parse_feature_polylines(text, "free.txt");
+        try {
+            features::prepare_features(mesh, data, options);
+        } catch (const Error& e) {
+            return std::string(e.what());
+        }
+        return std::string("no error");
+    };
+    // in the volume (0.4 from the bottom face, not a vertex)
+    const std::string inside = message("polyline 2\n0.1 0.1 0\n0.5 0.45 0.4\n");
+    EXPECT_NE(inside.find("free.txt:3"), std::string::npos) << inside;
+    EXPECT_NE(inside.find("not on an interface"), std::string::npos) << inside;
+    EXPECT_NE(inside.find(" 0.4 from"), std::string::npos) << inside;
+    // far outside
+    const std::string far = message("# x\npolyline 2\n3 3 3\n0.1 0.1 0\n");
+    EXPECT_NE(far.find("free.txt:3"), std::string::npos) << far;
+    // a corner off the surface
+    const std::string corner = message("corner 0.5 0.5 0.7\n");
+    EXPECT_NE(corner.find("free.txt:1: corner"), std::string::npos) << corner;
+    // slightly off the facet (a curve drawn on the smooth surface): accepted
+    EXPECT_EQ(message("polyline 2\n0.1 0.1 -0.002\n0.6 0.3 0.001\n"), "no error");
 }
 
 // ---- Table 2 -----------------------------------------------------------------
@@ -582,5 +813,138 @@ TEST(FeaturesCli, MalformedFeatureFileAndRoundTrip) {
     const MeshData b = read_mesh(dir / "b.vtu");
     EXPECT_FALSE(b.edges.empty());  // VTK line cells
     EXPECT_GE(b.corners.size(), 8u);
+    std::filesystem::remove_all(dir);
+}
+
+// A free curve on the sphere: 3/4 of the circle of latitude z = 0.15, at none
+// of the input's vertices, drawn on the sphere the input's boundary vertices
+// lie on (radius 0.5) or on the input's facets, must come out of coarsening
+// and refinement as one chain of feature edges with corner ends, near the
+// curve, the topology kept; frozen, every point of the curve is kept exactly.
+TEST(FeaturesCli, FreeCurveOnTheSphereSurvivesAsOneChain) {
+    const std::filesystem::path sphere = std::filesystem::path(MAVR_SHARED_DIR) / "data/meshes/cgal_sphere.mesh";
+    if (!std::filesystem::exists(sphere)) GTEST_SKIP() << "no " << sphere;
+    const auto dir = std::filesystem::temp_directory_path() / "mavr_test_features_sphere";
+    std::filesystem::create_directories(dir);
+    const MeshData input = read_mesh(sphere);
+    const double z = 0.15, r = std::sqrt(0.25 - z * z), start = 0.3, sweep = 1.5 * std::numbers::pi;
+    // on the smooth sphere (up to 1e-2 outside the input's facets)
+    std::vector<Vec3> smooth;
+    for (int k = 0; k <= 48; ++k) {
+        const double a = start + sweep * k / 48;
+        smooth.emplace_back(r * std::cos(a), r * std::sin(a), z);
+    }
+    // on the input's facets: the middle of each boundary triangle's cut by the plane z = 0.15
+    std::vector<std::pair<double, Vec3>> cut;
+    for (const auto& t : input.triangles) {
+        std::vector<Vec3> ends;
+        for (int k = 0; k < 3; ++k) {
+            const Vec3 &p = input.points[t[k]], &q = input.points[t[(k + 1) % 3]];
+            if ((p.z() - z) * (q.z() - z) < 0) ends.push_back(p + (z - p.z()) / (q.z() - p.z()) * (q - p));
+        }
+        if (ends.size() != 2) continue;
+        const Vec3 m = 0.5 * (ends[0] + ends[1]);
+        double a = std::atan2(m.y(), m.x());
+        while (a < start) a += 2 * std::numbers::pi;
+        if (a <= start + sweep) cut.push_back({a, m});
+    }
+    std::sort(cut.begin(), cut.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+    std::vector<Vec3> on_facets;
+    for (const auto& [a, m] : cut) on_facets.push_back(m);
+    ASSERT_GT(on_facets.size(), 10u);
+    for (const auto* curve : {&smooth, &on_facets}) {
+        std::ofstream f(dir / (curve == &smooth ? "latitude.txt" : "facets.txt"));
+        f << "polyline " << curve->size() << "\n";
+        f.precision(17);
+        for (const Vec3& p : *curve) f << p.x() << " " << p.y() << " " << p.z() << "\n";
+        for (const Vec3& p : *curve)
+            for (const Vec3& q : input.points) ASSERT_GT((p - q).norm(), 1e-3);  // free points
+    }
+    const std::vector<Vec3>* current = &smooth;
+    auto distance_to_curve = [&](const Vec3& x) {
+        const std::vector<Vec3>& curve = *current;
+        double best = std::numeric_limits<double>::max();
+        for (std::size_t k = 0; k + 1 < curve.size(); ++k) {
+            const Vec3 d = curve[k + 1] - curve[k];
+            const double s = std::clamp((x - curve[k]).dot(d) / d.squaredNorm(), 0.0, 1.0);
+            best = std::min(best, (curve[k] + s * d - x).norm());
+        }
+        return best;
+    };
+    const bool referee = std::filesystem::exists(std::filesystem::path(MAVR_SHARED_DIR) / "tools/meshcheck") &&
+                         std::system("/usr/bin/python3 -c 'import numpy, scipy' > /dev/null 2>&1") == 0;
+    struct Run { const char* size; bool freeze; bool on_facets; };
+    for (const Run run : {Run{"2", false, false}, Run{"0.5", false, false}, Run{"2", true, true}, Run{"0.5", true, true}}) {
+        const std::string name = std::string("size ") + run.size + (run.freeze ? " frozen" : "") +
+                                 (run.on_facets ? " (points on the facets)" : " (points on the sphere)");
+        current = run.on_facets ? &on_facets : &smooth;
+        const std::vector<Vec3>& curve = *current;
+        const auto out = dir / "out.mesh";
+        std::string log;
+        ASSERT_EQ(run_cli("remesh " + sphere.string() + " -o " + out.string() + " --size-rel " + run.size +
+                              " -q --feature-curves " + (dir / (run.on_facets ? "facets.txt" : "latitude.txt")).string() +
+                              " --write-features " +
+                              (dir / "written.txt").string() + (run.freeze ? " --freeze-feature-vertices" : ""),
+                          &log),
+                  0)
+            << log;
+        EXPECT_FALSE(read_feature_file(dir / "written.txt").polylines.empty()) << name;
+        const MeshData m = read_mesh(out);
+        ASSERT_FALSE(m.edges.empty()) << name;
+        // one simple open chain: two ends of degree 1, every other vertex 2, connected
+        std::map<std::uint32_t, std::vector<std::uint32_t>> adj;
+        for (const auto& e : m.edges) {
+            adj[e[0]].push_back(e[1]);
+            adj[e[1]].push_back(e[0]);
+        }
+        std::vector<std::uint32_t> ends;
+        for (const auto& [v, n] : adj) {
+            EXPECT_LE(n.size(), 2u) << name;
+            if (n.size() == 1) ends.push_back(v);
+        }
+        ASSERT_EQ(ends.size(), 2u) << name;
+        std::set<std::uint32_t> seen{ends[0]};
+        for (std::uint32_t prev = ends[0], cur = adj[ends[0]][0];;) {
+            seen.insert(cur);
+            if (adj[cur].size() == 1) break;
+            const std::uint32_t next = adj[cur][0] == prev ? adj[cur][1] : adj[cur][0];
+            prev = cur;
+            cur = next;
+        }
+        EXPECT_EQ(seen.size(), adj.size()) << name << ": the feature edges are not one chain";
+        // the ends are corners at the curve's end points
+        const std::set<std::uint32_t> corners(m.corners.begin(), m.corners.end());
+        std::vector<Vec3> end_points;
+        for (auto v : ends) {
+            EXPECT_TRUE(corners.count(v)) << name;
+            end_points.push_back(m.points[v]);
+        }
+        const double d0 = std::min((end_points[0] - curve.front()).norm(), (end_points[1] - curve.front()).norm());
+        const double d1 = std::min((end_points[0] - curve.back()).norm(), (end_points[1] - curve.back()).norm());
+        EXPECT_LT(d0, 1e-9) << name;
+        EXPECT_LT(d1, 1e-9) << name;
+        // every chain vertex near the user's curve: within the distance
+        // between the sphere and the input's facets (1.05e-2) on the sphere,
+        // within 2.5e-3 (a twentieth of the finest target) on the facets
+        double worst = 0;
+        for (const auto& [v, n] : adj) worst = std::max(worst, distance_to_curve(m.points[v]));
+        EXPECT_LT(worst, run.on_facets ? 2.5e-3 : 1.5e-2) << name;
+        if (run.freeze)  // every point of the curve is an output vertex, at its coordinates
+            for (const Vec3& p : curve) {
+                double best = std::numeric_limits<double>::max();
+                for (const Vec3& q : m.points) best = std::min(best, (p - q).norm());
+                EXPECT_LT(best, 1e-12) << name << ": " << p.transpose();
+            }
+        if (referee) {
+            const int status = std::system(("/usr/bin/python3 " + std::string(MAVR_SHARED_DIR) + "/tools/meshcheck compare " +
+                                            sphere.string() + " " + out.string() + " --json > " +
+                                            (dir / "verdict.json").string() + " 2>&1")
+                                               .c_str());
+            std::ifstream in(dir / "verdict.json");
+            const std::string verdict((std::istreambuf_iterator<char>(in)), {});
+            EXPECT_EQ(status, 0) << verdict;
+            EXPECT_NE(verdict.find("\"topology_preserved\": true"), std::string::npos) << name << ": " << verdict;
+        }
+    }
     std::filesystem::remove_all(dir);
 }
