@@ -305,6 +305,18 @@ def sphere_polyline(mesh, path):
     return P[chain]
 
 
+def sphere_free_curve(path, z=0.15, n=48):
+    """3/4 of the circle of latitude z on the sphere of radius 0.5 (cgal_sphere's vertices lie on it):
+    free points, at no vertex and up to 1e-2 off the facets, written as a polyline file."""
+    r = math.sqrt(0.25 - z * z)
+    a = 0.3 + 1.5 * math.pi * np.arange(n + 1) / n
+    pts = np.stack([r * np.cos(a), r * np.sin(a), np.full(n + 1, z)], axis=1)
+    with open(path, 'w') as f:
+        f.write('# 3/4 of a circle of latitude on the sphere, points at no vertex\npolyline %d 1\n' % len(pts))
+        for q in pts: f.write('%.17g %.17g %.17g\n' % tuple(q))
+    return pts
+
+
 def chains_of(edges):
     """Connected components of an edge set and the vertices of degree != 2."""
     parent = {}
@@ -328,9 +340,16 @@ def main():
     ap.add_argument('--sizes', default='1,2')
     ap.add_argument('--meshcheck', default=os.path.join(HERE, '..', '..', 'shared', 'tools', 'meshcheck'),
                     help='referee for topology and interface Hausdorff distance (skipped if missing)')
+    ap.add_argument('--only-sphere', action='store_true', help='only the user polylines on cgal_sphere.mesh')
     args = ap.parse_args()
     os.makedirs(args.out, exist_ok=True)
     rows = []
+    if not args.only_sphere: fandisk(args, rows)
+    sphere_curves(args, rows)
+    table(args, rows)
+
+
+def fandisk(args, rows):
     # ---- fandisk ------------------------------------------------------------
     src = tetgen(os.path.join(SHARED, 'surfaces', 'fandisk.off'), args.tetgen, args.out)
     inp = read_medit(src)
@@ -397,33 +416,41 @@ def main():
     e_n, a_n = edge_angles(none_P, none_tri)
     project_png([(None, P0, tri0, crease), (None,) + renders[('angle', size0)], (None,) + renders[('vsa', size0)],
                  (None, none_P, none_tri, e_n[a_n > args.angle])], svg.replace('.svg', '.png'))
-    # ---- user polyline on the sphere ------------------------------------------
+    print('picture:', svg)
+
+
+def sphere_curves(args, rows):
+    # ---- user polylines on the sphere: along edges, free ------------------------
     sphere = os.path.join(SHARED, 'meshes', 'cgal_sphere.mesh')
-    pl = os.path.join(args.out, 'sphere_polyline.txt')
     sm = read_medit(sphere)
-    line = sphere_polyline(sm, pl)
     sdiag = np.linalg.norm(sm['points'].max(axis=0) - sm['points'].min(axis=0))
-    lsamples = sample_segments(line, np.array([[i, i + 1] for i in range(len(line) - 1)]), sdiag / 4000)
-    for size in [0.5, 2.0]:
-        for freeze in [False, True]:
-            out = os.path.join(args.out, 'sphere_%gx%s.mesh' % (size, '_freeze' if freeze else ''))
-            cmd = [args.mavr, 'remesh', sphere, '-o', out, '--size-rel', '%g' % size, '--feature-curves', pl]
-            if freeze: cmd.append('--freeze-feature-vertices')
-            secs, dih = run(cmd, out.replace('.mesh', '.log'))
-            o = read_medit(out)
-            P = o['points']; fe = o['edges']
-            comps, ends = chains_of(fe)
-            ends_ok = len(ends) == 2 and all(np.min(np.linalg.norm(P[ends] - q, axis=1)) == 0 for q in (line[0], line[-1]))
-            corners_ok = set(ends) <= set(o['corners'].tolist())
-            fs = sample_segments(P, fe, sdiag / 4000)
-            h = max(cKDTree(fs).query(lsamples)[0].max(), cKDTree(lsamples).query(fs)[0].max()) / sdiag
-            exact = sum(1 for q in line if np.min(np.linalg.norm(P - q, axis=1)) == 0)
-            topo, haus = meshcheck(args.meshcheck, sphere, out)
-            rows.append(dict(input='cgal_sphere + polyline', size='%gx' % size, mode='curve' + (' + freeze' if freeze else ''),
-                             tets=len(o['tets']), seconds=secs, topo=topo, haus='%.2e' % haus, dih='%.1f / %.1f' % dih, fedges=len(fe),
-                             corners=len(o['corners']), h_in='%.2e' % h, h_sym='chains %d, ends at corners %s' % (comps, 'yes' if ends_ok and corners_ok else 'NO'),
-                             d_surf='-', ang_med='%d/%d input vertices exact' % (exact, len(line)), ang_p95='-'))
-            print(rows[-1], flush=True)
+    for kind in ['polyline', 'free curve']:
+        pl = os.path.join(args.out, 'sphere_%s.txt' % kind.replace(' ', '_'))
+        line = sphere_polyline(sm, pl) if kind == 'polyline' else sphere_free_curve(pl)
+        lsamples = sample_segments(line, np.array([[i, i + 1] for i in range(len(line) - 1)]), sdiag / 4000)
+        for size in [0.5, 2.0]:
+            for freeze in [False, True]:
+                out = os.path.join(args.out, 'sphere_%s_%gx%s.mesh' % (kind.replace(' ', '_'), size, '_freeze' if freeze else ''))
+                cmd = [args.mavr, 'remesh', sphere, '-o', out, '--size-rel', '%g' % size, '--feature-curves', pl]
+                if freeze: cmd.append('--freeze-feature-vertices')
+                secs, dih = run(cmd, out.replace('.mesh', '.log'))
+                o = read_medit(out)
+                P = o['points']; fe = o['edges']
+                comps, ends = chains_of(fe)
+                ends_ok = len(ends) == 2 and all(np.min(np.linalg.norm(P[ends] - q, axis=1)) == 0 for q in (line[0], line[-1]))
+                corners_ok = set(ends) <= set(o['corners'].tolist())
+                fs = sample_segments(P, fe, sdiag / 4000)
+                h = max(cKDTree(fs).query(lsamples)[0].max(), cKDTree(lsamples).query(fs)[0].max()) / sdiag
+                exact = sum(1 for q in line if np.min(np.linalg.norm(P - q, axis=1)) == 0)
+                topo, haus = meshcheck(args.meshcheck, sphere, out)
+                rows.append(dict(input='cgal_sphere + ' + kind, size='%gx' % size, mode='curve' + (' + freeze' if freeze else ''),
+                                 tets=len(o['tets']), seconds=secs, topo=topo, haus='%.2e' % haus, dih='%.1f / %.1f' % dih, fedges=len(fe),
+                                 corners=len(o['corners']), h_in='%.2e' % h, h_sym='chains %d, ends at corners %s' % (comps, 'yes' if ends_ok and corners_ok else 'NO'),
+                                 d_surf='-', ang_med='%d/%d input vertices exact' % (exact, len(line)), ang_p95='-'))
+                print(rows[-1], flush=True)
+
+
+def table(args, rows):
     # ---- table -----------------------------------------------------------------
     head = ('| input | size | features | tets out | s | min/max dih | topology (meshcheck) | interface H / diag (meshcheck) '
             '| feature edges | corners | H(input creases -> output features) / diag '
@@ -433,10 +460,9 @@ def main():
         lines.append('| %s | %s | %s | %d | %.1f | %s | %s | %s | %d | %d | %s | %s | %s | %s | %s |' % (
             r['input'], r['size'], r['mode'], r['tets'], r['seconds'], r['dih'], r['topo'], r['haus'], r['fedges'],
             r['corners'], r['h_in'], r['h_sym'], r['d_surf'], r['ang_med'], r['ang_p95']))
-    table = '\n'.join(lines)
-    with open(os.path.join(args.out, 'features_table.md'), 'w') as f: f.write(table + '\n')
-    print(table)
-    print('picture:', svg)
+    text = '\n'.join(lines)
+    with open(os.path.join(args.out, 'features_table.md'), 'w') as f: f.write(text + '\n')
+    print(text)
 
 
 if __name__ == '__main__':
