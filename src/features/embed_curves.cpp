@@ -17,7 +17,13 @@
 //     orient3d), else half-way to or at the point's projection onto the facet
 //     or edge (a point off the facets next to a flat tet), which is counted
 //     and reported: with --freeze-feature-vertices the user's
-//     points are corners kept where they were put. Splitting the mesh keeps
+//     points are corners kept where they were put. A point whose projection
+//     is within kSnapFraction (0.2) of a facet edge from a facet vertex on
+//     one interface (no tag, no other user point) moves that vertex onto it
+//     instead (at the point, else half-way, else the projection, every tet
+//     positive): a new vertex a few thousandths of an edge from an input
+//     vertex is a sliver cluster no collapse clears (measured: free curve on
+//     cgal_sphere at 2x, min dihedral 2.9 degrees). Splitting the mesh keeps
 //     every label, so the topology is unchanged; snapping to a far vertex or
 //     moving vertices instead would distort the surface or need a search for
 //     a valid position.
@@ -27,7 +33,9 @@
 //     the segment: walk from facet to facet in the plane through the segment
 //     and the surface normal, inserting a vertex (edge split) where the plane
 //     crosses a facet edge, so the chain lies on the user's curve (projected
-//     onto the facets); consecutive vertices of the walk share a facet, so the
+//     onto the facets), or, where the crossing is within kSnapFraction of the
+//     edge from an end that can be moved onto the segment (same conditions),
+//     that end moved there; consecutive vertices of the walk share a facet, so the
 //     splits always leave an edge between them. Where the walk cannot go on
 //     (no forward crossing near the segment, another polyline's edge, an
 //     insertion that would invert a tet) the rest is the shortest path in the
@@ -65,6 +73,10 @@ namespace {
 
 using Edge = std::array<VertexId, 2>;
 using Cell = std::array<std::int64_t, 3>;
+
+// A new vertex closer than this fraction of an edge to an existing vertex
+// would leave a sliver cluster: the existing vertex is used (and moved) instead.
+constexpr double kSnapFraction = 0.2;
 
 std::uint64_t cell_key(const Cell& c) {
     return static_cast<std::uint64_t>(c[0]) * 73856093u ^ static_cast<std::uint64_t>(c[1]) * 19349663u ^
@@ -277,7 +289,7 @@ public:
     /// The vertex at p: an existing one within the tolerance, else a new one
     /// inserted on the interface facet or edge p lies on.
     VertexId snap(const Vec3& p, const std::string& what, std::size_t line, EmbeddedPolylines& out) {
-        if (const VertexId v = vertices_.find(p); v.valid()) return v;
+        if (const VertexId v = vertices_.find(p); v.valid()) return pin(v);
         const auto hit = facets_.nearest(p);
         const std::string at = fmt::format("{}: {} ({} {} {})", where(src_, line), what, p.x(), p.y(), p.z());
         if (!hit.tet.valid())
@@ -296,7 +308,8 @@ public:
                                     "must be a mesh vertex (within {:g})",
                                     at, hit.distance, far, tol_));
         for (VertexId v : f)
-            if ((mesh_.position(v) - hit.closest).norm() <= tol_) return v;
+            if ((mesh_.position(v) - hit.closest).norm() <= tol_) return pin(v);
+        if (const VertexId v = snap_to_vertex(f, p, hit.closest, out); v.valid()) return pin(v);
         // the closest edge of the facet, if the closest point is (nearly) on it
         int edge = -1;
         double edge_d = std::max(tol_, 1e-3 * longest);
@@ -327,7 +340,7 @@ public:
         }
         vertices_.add(created);
         facets_.add_around(created);
-        return created;
+        return pin(created);
     }
 
     void embed(const FeatureSet& set, double turn_angle, EmbeddedPolylines& out) {
@@ -418,6 +431,73 @@ public:
     }
 
 private:
+    VertexId pin(VertexId v) {
+        pinned_.insert(v);
+        return v;
+    }
+
+    // A vertex of facet f within kSnapFraction of its shortest facet edge
+    // from the point's projection `closest`, moved to the user's point p
+    // (else half-way to or onto `closest`) while every tet stays positive:
+    // inserting next to it would leave a sliver cluster (a vertex a few
+    // thousandths of an edge from another) that no collapse clears. Only a
+    // vertex on one interface (two labels), with no tagged edge and not
+    // already some user point, moves; invalid if none.
+    VertexId snap_to_vertex(const std::array<VertexId, 3>& f, const Vec3& p, const Vec3& closest, EmbeddedPolylines& out) {
+        VertexId best;
+        double best_d = std::numeric_limits<double>::infinity();
+        for (int k = 0; k < 3; ++k) {
+            const VertexId v = f[k];
+            const Vec3& x = mesh_.position(v);
+            const double shortest = std::min((mesh_.position(f[(k + 1) % 3]) - x).norm(), (mesh_.position(f[(k + 2) % 3]) - x).norm());
+            const double d = (x - closest).norm();
+            if (d <= kSnapFraction * shortest && d < best_d && movable(v)) {
+                best = v;
+                best_d = d;
+            }
+        }
+        if (!best.valid()) return {};
+        const Vec3 from = mesh_.position(best);
+        for (const Vec3& x : {p, Vec3(0.5 * (p + closest)), closest})
+            if (move_if_positive(best, from, x)) {
+                if (x != p) {
+                    ++out.projected;
+                    out.projected_distance = std::max(out.projected_distance, (x - p).norm());
+                }
+                ++out.snapped;
+                vertices_.add(best);  // at its new cell (the old entry is checked by distance)
+                facets_.add_around(best);
+                return best;
+            }
+        return {};
+    }
+
+    bool movable(VertexId v) const {
+        if (pinned_.count(v)) return false;
+        std::vector<Label> labels;
+        mesh_.vertex_labels(v, labels);
+        if (labels.size() != 2) return false;
+        std::vector<VertexId> ring;
+        mesh_.vertex_neighbors(v, ring);
+        return std::none_of(ring.begin(), ring.end(), [&](VertexId w) { return tags_.get(v, w) != 0; });
+    }
+
+    // Puts v at x if every non-dummy tet of its ball stays positively
+    // oriented (exact), else back at `from`.
+    bool move_if_positive(VertexId v, const Vec3& from, const Vec3& x) {
+        std::vector<TetId> ball;
+        mesh_.vertex_ball(v, ball);
+        mesh_.set_position(v, x);
+        if (std::all_of(ball.begin(), ball.end(), [&](TetId t) {
+                if (mesh_.is_dummy(t)) return true;
+                const auto c = mesh_.corners(t);
+                return orient3d(c[0], c[1], c[2], c[3]) > 0;
+            }))
+            return true;
+        mesh_.set_position(v, from);
+        return false;
+    }
+
     // The graph of the interface facets' edges.
     void build_graph() {
         adjacency_.assign(mesh_.vertex_capacity(), {});
@@ -508,6 +588,7 @@ private:
             // the best forward candidate: a vertex on the plane, or an edge crossing
             VertexId vertex, u_best, w_best;
             Vec3 x_best;
+            bool snap_move = false;  // vertex is an existing one to move to x_best
             double best = std::numeric_limits<double>::infinity(), bound = 0;
             mesh_.vertex_ball(cur, ball);
             for (TetId t : ball)
@@ -529,16 +610,36 @@ private:
                             best = score;
                             bound = length;
                             vertex = y;
+                            snap_move = false;
                         }
                     }
                     const double fu = f(pu), fw = f(pw);
                     if (!((fu > tol_ && fw < -tol_) || (fu < -tol_ && fw > tol_))) continue;
-                    const Vec3 x = pu + fu / (fu - fw) * (pw - pu);
+                    const double s = fu / (fu - fw);
+                    if (s < kSnapFraction || s > 1 - kSnapFraction) {  // next to an end: that vertex, moved onto the segment
+                        const VertexId y = s < 0.5 ? uw[0] : uw[1];
+                        const Vec3 py = mesh_.position(y), onto = closest_on_segment(py, p, q);
+                        if (g(py) > g_cur && g(py) < 1 && !used.count(y) && !walked.count(y) && free_edge(cur, y) &&
+                            movable(y) && move_if_positive(y, py, onto)) {
+                            mesh_.set_position(y, py);  // a trial: moved if chosen
+                            const double score = distance_to_segment(py, p, q);
+                            if (score < best) {
+                                best = score;
+                                bound = length;
+                                vertex = y;
+                                x_best = onto;
+                                snap_move = true;
+                            }
+                            continue;
+                        }
+                    }
+                    const Vec3 x = pu + s * (pw - pu);
                     if (g(x) <= g_cur || g(x) >= 1) continue;
                     const double score = distance_to_segment(x, p, q);
                     if (score < best) {
                         best = score;
                         bound = length;
+                        snap_move = false;
                         vertex = VertexId{};
                         u_best = uw[0];
                         w_best = uw[1];
@@ -546,6 +647,12 @@ private:
                     }
                 }
             if (!(best <= std::max(0.5 * bound, 0.1 * d.norm()))) return path;  // nothing forward near the segment
+            if (snap_move) {
+                mesh_.set_position(vertex, x_best);  // checked above
+                ++out.snapped_crossings;
+                vertices_.add(vertex);
+                facets_.add_around(vertex);
+            }
             if (!vertex.valid()) {  // a crossing: a new vertex on edge (u, w), unless it is another polyline's
                 if (used_edges_.count(edge_key(u_best, w_best))) return path;
                 const TetId t = mesh_.find_edge(u_best, w_best);
@@ -638,6 +745,7 @@ private:
     std::vector<std::vector<VertexId>> adjacency_;
     std::unordered_set<std::uint64_t> used_edges_;
     std::vector<std::pair<VertexId, Vec3>> targets_;  // extra chain vertices, their place on the curve
+    std::unordered_set<VertexId> pinned_;  // the vertices of user points
 };
 
 }  // namespace

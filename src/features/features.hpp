@@ -101,10 +101,12 @@ struct EmbeddedPolylines {
     std::vector<VertexId> corners;               ///< the vertex of every file corner
     std::vector<VertexId> turns;                 ///< points where the polyline turns by more than the angle
     std::size_t on_faces = 0, on_edges = 0;      ///< vertices inserted in a facet, on an edge
+    std::size_t snapped = 0;                     ///< points put on an existing vertex moved onto them
     std::size_t projected = 0;                   ///< of those, not at the exact point (it would invert a tet)
     double projected_distance = 0;               ///< largest distance of those to their point
     std::size_t path_edges = 0;
     std::size_t crossings = 0;                   ///< vertices inserted where a segment crosses a facet edge
+    std::size_t snapped_crossings = 0;           ///< crossings next to a vertex: that vertex moved onto the segment
     std::size_t cut_fallbacks = 0;               ///< segments (partly) joined by a shortest path instead
     std::size_t moved = 0;                       ///< extra chain vertices moved towards the curve
     double left_distance = 0;                    ///< largest distance of an extra vertex to its place after that

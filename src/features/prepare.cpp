@@ -143,11 +143,13 @@ Prepared prepare_features(TetMesh& mesh, const MeshData& data, const FeatureOpti
         const std::string& src = options.curves.source.empty() ? std::string("feature curves") : options.curves.source;
         std::string note = fmt::format("{}: {} polylines, {} corners", src, options.curves.polylines.size(),
                                        options.curves.corners.size());
-        if (e.on_faces + e.on_edges > 0)
-            note += fmt::format(" ({} points inserted in facets, {} on edges, {} chain edges, {} vertices where "
-                                "the curve crosses an edge, {} shortest paths, {} of their vertices moved onto the "
-                                "curve, up to {:g} left{})",
-                                e.on_faces, e.on_edges, e.path_edges, e.crossings, e.cut_fallbacks, e.moved,
+        if (e.on_faces + e.on_edges + e.snapped > 0)
+            note += fmt::format(" ({} points inserted in facets, {} on edges, {} at a vertex moved onto them, {} chain "
+                                "edges, {} vertices where the curve crosses an edge, {} vertices next to a crossing moved onto "
+                                "the curve instead, {} shortest paths, {} of their vertices moved onto the curve, up to "
+                                "{:g} left{})",
+                                e.on_faces, e.on_edges, e.snapped, e.path_edges, e.crossings, e.snapped_crossings,
+                                e.cut_fallbacks, e.moved,
                                 e.left_distance,
                                 e.projected ? fmt::format(", {} put on the surface up to {:g} from their point: at "
                                                           "the point a tet would invert",

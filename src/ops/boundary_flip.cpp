@@ -69,8 +69,14 @@ double triangulate_side(OpContext& ctx, const Side& side, VertexId a, VertexId b
 BoundaryFlipFailure flip_boundary_edge(OpContext& ctx, VertexId a, VertexId b, TetId start,
                                        const BoundaryFlipOptions& options) {
     TetMesh& mesh = ctx.mesh;
-    if (ctx.kind(a) != VertexKind::Surface || ctx.kind(b) != VertexKind::Surface)
+    const bool quality_mode = options.quality_mode;
+    if (quality_mode) {
+        if (ctx.kind(a) == VertexKind::Volume || ctx.kind(b) == VertexKind::Volume || mesh.is_dummy(a) ||
+            mesh.is_dummy(b) || (ctx.tags && ctx.tags->get(a, b) != 0))
+            return BoundaryFlipFailure::NotSurfaceEdge;
+    } else if (ctx.kind(a) != VertexKind::Surface || ctx.kind(b) != VertexKind::Surface) {
         return BoundaryFlipFailure::NotSurfaceEdge;
+    }
     std::vector<TetId> shell;
     std::vector<VertexId> ring;
     mesh.edge_shell(a, b, start, shell, &ring);
@@ -86,21 +92,30 @@ BoundaryFlipFailure flip_boundary_edge(OpContext& ctx, VertexId a, VertexId b, T
     }
     if (count != 2) return BoundaryFlipFailure::NotSurfaceEdge;
     const VertexId c = ring[changes[0]], d = ring[changes[1]];
-    if (mesh.is_dummy(c) || mesh.is_dummy(d) || ctx.kind(c) != VertexKind::Surface || ctx.kind(d) != VertexKind::Surface)
+    if (mesh.is_dummy(c) || mesh.is_dummy(d) ||
+        (!quality_mode && (ctx.kind(c) != VertexKind::Surface || ctx.kind(d) != VertexKind::Surface)))
         return BoundaryFlipFailure::NotSurfaceEdge;
 
     // Geometry of the interface: (a, b, c) and (b, a, d) nearly coplanar.
     const Vec3 &pa = mesh.position(a), &pb = mesh.position(b), &pc = mesh.position(c), &pd = mesh.position(d);
     const double cos_max = std::cos(options.max_normal_angle * 3.14159265358979323846 / 180.0);
-    if (facet_normal(pa, pb, pc).dot(facet_normal(pb, pa, pd)) < cos_max) return BoundaryFlipFailure::Crease;
+    if (facet_normal(pa, pb, pc).dot(facet_normal(pb, pa, pd)) < cos_max) {
+        // |(b - a) x (d - c)| times the chords' distance is |(b - a) x (d - c) . (c - a)|
+        const Vec3 ab = pb - pa, cd = pd - pc;
+        const Vec3 cross = ab.cross(cd);
+        const double gap = cross.norm() > 0 ? std::abs(cross.dot(pc - pa)) / cross.norm() : 0.0;
+        if (!quality_mode || gap > options.max_chord_gap * std::min(ab.norm(), cd.norm())) return BoundaryFlipFailure::Crease;
+    }
     // Valence: a and b lose an edge, c and d gain one.
-    const int va = surface_valence(ctx, a), vb = surface_valence(ctx, b), vc = surface_valence(ctx, c),
-              vd = surface_valence(ctx, d);
-    auto deviation = [](int x, int y, int z, int w) {
-        return (x - 6) * (x - 6) + (y - 6) * (y - 6) + (z - 6) * (z - 6) + (w - 6) * (w - 6);
-    };
-    if (va <= 3 || vb <= 3 || deviation(va - 1, vb - 1, vc + 1, vd + 1) >= deviation(va, vb, vc, vd))
-        return BoundaryFlipFailure::NoValenceGain;
+    if (!quality_mode) {
+        const int va = surface_valence(ctx, a), vb = surface_valence(ctx, b), vc = surface_valence(ctx, c),
+                  vd = surface_valence(ctx, d);
+        auto deviation = [](int x, int y, int z, int w) {
+            return (x - 6) * (x - 6) + (y - 6) * (y - 6) + (z - 6) * (z - 6) + (w - 6) * (w - 6);
+        };
+        if (va <= 3 || vb <= 3 || deviation(va - 1, vb - 1, vc + 1, vd + 1) >= deviation(va, vb, vc, vd))
+            return BoundaryFlipFailure::NoValenceGain;
+    }
 
     if (mesh.find_edge(c, d).valid()) return BoundaryFlipFailure::EdgeExists;
 
@@ -125,6 +140,7 @@ BoundaryFlipFailure flip_boundary_edge(OpContext& ctx, VertexId a, VertexId b, T
         new_quality = std::min(new_quality, q);
     }
     if (new_quality < old_quality && new_quality < ctx.quality.acceptable) return BoundaryFlipFailure::QualityLoss;
+    if (quality_mode && !(new_quality > old_quality)) return BoundaryFlipFailure::QualityLoss;
     if (!plan_cavity(mesh, plan)) return BoundaryFlipFailure::NotManifold;
     apply_cavity(mesh, plan);
     return BoundaryFlipFailure::None;

@@ -12,7 +12,9 @@
 // interface stays a disk around every vertex and keeps its labels, so the
 // topology of every material and interface is unchanged; the flip is checked
 // fully (new edges unused, every new tet positive, the cavity closed, the
-// material quality kept acceptable) before anything changes.
+// material quality kept acceptable) before anything changes. A quality mode
+// (BoundaryFlipOptions::quality_mode) flips for the worst tet instead of the
+// valences, also next to feature chains (never across a tagged edge).
 #pragma once
 
 #include "ops/flip.hpp"
@@ -35,6 +37,16 @@ struct BoundaryFlipOptions {
     /// Largest angle between the normals of the two boundary facets (degrees):
     /// the flip must not cut across a crease of the interface.
     double max_normal_angle = 10.0;
+    /// Quality mode (sliver removal, flips around bad tets): the flip is made
+    /// when it strictly raises the worst material quality of the shell, the
+    /// valences aside; a, b, c, d may be of any kind as long as (a, b) is an
+    /// untagged edge of one 2-junction, so an almost flat boundary facet of
+    /// three chain vertices (frozen curve points closer than the target) can
+    /// go. A facet that flat has no normal to compare: the crease test is then
+    /// also passed when the chords (a, b) and (c, d) nearly meet (their
+    /// distance at most max_chord_gap of the shorter one).
+    bool quality_mode = false;
+    double max_chord_gap = 0.05;
 };
 
 /// Flips boundary edge (a, b) (found in `start`) when that improves the

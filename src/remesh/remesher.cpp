@@ -172,6 +172,12 @@ std::size_t flip_pass(ops::OpContext& ctx, double threshold, const RemeshOptions
         }
         for (int f = 0; f < 4 && !done; ++f)
             done = ops::flip_face(ctx, t, f) == ops::FlipFailure::None;
+        for (const auto& e : kTetEdge) {  // an interface edge of t, flipped for quality (next to chains too)
+            if (done || options.protect_boundaries) break;
+            const VertexId a = mesh.vertex(t, e[0]), b = mesh.vertex(t, e[1]);
+            if (ctx.kind(a) == VertexKind::Volume || ctx.kind(b) == VertexKind::Volume) continue;
+            done = ops::flip_boundary_edge(ctx, a, b, t, {.quality_mode = true}) == ops::BoundaryFlipFailure::None;
+        }
         flips += done ? 1 : 0;
     }
     return flips;
@@ -516,7 +522,7 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
     }
     if (options.sliver_removal) {
         const auto start = Clock::now();
-        const SliverStats s = remove_slivers(ctx, std::max(options.sliver_angle, options.min_angle));
+        const SliverStats s = remove_slivers(ctx, std::max(options.sliver_angle, options.min_angle), !options.protect_boundaries);
         record("slivers", s.rounds, 0, s.collapses, s.flips, s.moves, start);
     }
 

@@ -1,6 +1,7 @@
 #include "remesh/sliver_removal.hpp"
 
 #include "geometry/tet_shape.hpp"
+#include "ops/boundary_flip.hpp"
 #include "ops/collapse.hpp"
 #include "ops/flip.hpp"
 #include "ops/smooth.hpp"
@@ -32,11 +33,17 @@ std::array<int, 6> edges_by_angle(const TetMesh& mesh, TetId t) {
     return order;
 }
 
-bool try_flips(OpContext& ctx, TetId t) {
+bool try_flips(OpContext& ctx, TetId t, bool boundary_flips) {
     TetMesh& mesh = ctx.mesh;
     for (int e : edges_by_angle(mesh, t)) {
         const VertexId a = mesh.vertex(t, kTetEdge[e][0]), b = mesh.vertex(t, kTetEdge[e][1]);
         if (ops::remove_edge(ctx, a, b, t) == ops::FlipFailure::None) return true;
+    }
+    for (int e : edges_by_angle(mesh, t)) {  // an edge of the interface: flipped there, for quality
+        if (!boundary_flips) break;
+        const VertexId a = mesh.vertex(t, kTetEdge[e][0]), b = mesh.vertex(t, kTetEdge[e][1]);
+        if (ctx.kind(a) == VertexKind::Volume || ctx.kind(b) == VertexKind::Volume) continue;
+        if (ops::flip_boundary_edge(ctx, a, b, t, {.quality_mode = true}) == ops::BoundaryFlipFailure::None) return true;
     }
     for (int f = 0; f < 4; ++f)
         if (ops::flip_face(ctx, t, f) == ops::FlipFailure::None) return true;
@@ -92,7 +99,7 @@ bool try_moves(OpContext& ctx, TetId t, VertexStar& star) {
 
 }  // namespace
 
-SliverStats remove_slivers(OpContext& ctx, double min_angle_degrees) {
+SliverStats remove_slivers(OpContext& ctx, double min_angle_degrees, bool boundary_flips) {
     TetMesh& mesh = ctx.mesh;
     SliverStats stats;
     VertexStar star;
@@ -108,7 +115,7 @@ SliverStats remove_slivers(OpContext& ctx, double min_angle_degrees) {
         std::size_t improved = 0;
         for (TetId t : bad) {
             if (!mesh.is_alive(t) || mesh.is_dummy(t) || min_angle_of(mesh, t) >= min_angle_degrees) continue;
-            if (try_flips(ctx, t)) { ++stats.flips; ++improved; continue; }
+            if (try_flips(ctx, t, boundary_flips)) { ++stats.flips; ++improved; continue; }
             if (try_collapse(ctx, t)) { ++stats.collapses; ++improved; continue; }
             if (try_moves(ctx, t, star)) { ++stats.moves; ++improved; }
         }

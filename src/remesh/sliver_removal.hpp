@@ -5,6 +5,9 @@
 //   caps (one large angle at a vertex) flip of the face opposite the vertex,
 //   slivers (two large dihedral angles) removal of one of the two edges
 //     carrying them,
+//   a flat tet on an interface (e.g. on an almost flat boundary facet of
+//     three chain vertices) a quality-mode flip of one of its interface
+//     edges (ops/boundary_flip.hpp), unless the boundaries are protected,
 // and, when no topological operation helps, a quality-improving move of its
 // vertices. Rounds repeat until a round improves nothing.
 #pragma once
@@ -19,6 +22,8 @@ struct SliverStats {
     std::size_t remaining = 0;  ///< tets still under the bound
 };
 
-SliverStats remove_slivers(ops::OpContext& ctx, double min_angle_degrees);
+/// `boundary_flips`: whether interface edges may be flipped (off with
+/// --protect-boundaries).
+SliverStats remove_slivers(ops::OpContext& ctx, double min_angle_degrees, bool boundary_flips = true);
 
 }  // namespace mavr

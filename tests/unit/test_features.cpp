@@ -4,6 +4,7 @@
 // the Table 2 rules on tagged edges, malformed feature files, and remeshing
 // runs that must keep creases and user curves.
 #include "features/features.hpp"
+#include "geometry/tet_shape.hpp"
 #include "ops/collapse.hpp"
 #include "ops/smooth.hpp"
 #include "ops/split.hpp"
@@ -504,6 +505,8 @@ TEST(FreePolylines, PointsInFacetsAndOnEdgesAreEmbeddedAsOneTaggedChain) {
         const auto before = euler(mesh);
         const double volume = material_volume(mesh);
         const std::size_t vertices = mesh.num_vertices();
+        std::vector<Vec3> original(mesh.vertex_capacity(), Vec3::Zero());
+        mesh.for_each_vertex([&](VertexId v) { original[v.index()] = mesh.position(v); });
         FeatureOptions options;
         options.curves = parse_feature_polylines(kFreeCurve, "free.txt");
         const auto p = features::prepare_features(mesh, data, options);
@@ -532,14 +535,19 @@ TEST(FreePolylines, PointsInFacetsAndOnEdgesAreEmbeddedAsOneTaggedChain) {
             EXPECT_GE(on, 1) << x.transpose();
         }
         EXPECT_EQ(next, at.size());  // visited in the polyline's order
-        // the new vertices: one per point (none was a vertex) and one where
-        // the curve crosses an edge, all on the chain
-        std::size_t on_chain = 0;
-        for (VertexId v : chain)
-            on_chain += std::none_of(data.points.begin(), data.points.end(),
-                                     [&](const Vec3& x) { return x == mesh.position(v); });
+        // the new vertices (one per point and one where the curve crosses an
+        // edge) and the input vertices moved onto the curve instead (a point
+        // or a crossing next to them) are all on the chain: no other vertex
+        // moved
+        auto moved_or_new = [&](VertexId v) {
+            return v.index() >= original.size() || !(original[v.index()] == mesh.position(v));
+        };
+        std::size_t on_chain = 0, anywhere = 0;
+        for (VertexId v : chain) on_chain += moved_or_new(v);
+        mesh.for_each_vertex([&](VertexId v) { anywhere += !mesh.is_dummy(v) && moved_or_new(v); });
         EXPECT_GT(on_chain, 6u);
-        EXPECT_EQ(mesh.num_vertices() - vertices, on_chain);
+        EXPECT_EQ(anywhere, on_chain);
+        EXPECT_LE(mesh.num_vertices() - vertices, on_chain);
         // its ends are corners, and so is the point on the cube edge where
         // the user's polyline turns by 92 degrees; the other vertices are
         // feature vertices; the curve model is the user's polyline
@@ -929,6 +937,16 @@ TEST(FeaturesCli, FreeCurveOnTheSphereSurvivesAsOneChain) {
         double worst = 0;
         for (const auto& [v, n] : adj) worst = std::max(worst, distance_to_curve(m.points[v]));
         EXPECT_LT(worst, run.on_facets ? 2.5e-3 : 1.5e-2) << name;
+        // quality: the embedding leaves no vertex next to another (points and
+        // crossings next to a vertex use it) and flat facets of chain vertices
+        // are flipped away (free: above 20 degrees, 26.6 / 30.1 measured);
+        // frozen, the curve points are corners (at 2x a quarter of the target
+        // apart), which bounds the angles of their tets: regression bounds
+        // under the measured 17.2 (0.5x) and 6.9 (2x)
+        double worst_angle = 180;
+        for (const auto& t : m.tets)
+            worst_angle = std::min(worst_angle, min_dihedral_degrees(m.points[t[0]], m.points[t[1]], m.points[t[2]], m.points[t[3]]));
+        EXPECT_GT(worst_angle, !run.freeze ? 20.0 : std::string(run.size) == "2" ? 5.0 : 15.0) << name;
         if (run.freeze)  // every point of the curve is an output vertex, at its coordinates
             for (const Vec3& p : curve) {
                 double best = std::numeric_limits<double>::max();
