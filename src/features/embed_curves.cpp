@@ -52,6 +52,7 @@
 //     about an edge length off. The remesher's
 //     curve model is the user's polyline itself (Prepared::curve_geometry):
 //     smoothing and splits keep the chain on it, as for any 1-junction.
+#include "geometry/closest_point.hpp"
 #include "features/features.hpp"
 #include "ops/insert_point.hpp"
 
@@ -98,39 +99,8 @@ bool is_interface(const TetMesh& mesh, TetId t, int i) {
     return a != b && (is_material_label(a) || is_material_label(b));
 }
 
-double distance_to_segment(const Vec3& x, const Vec3& p, const Vec3& q) {
-    const Vec3 d = q - p;
-    const double len2 = d.squaredNorm();
-    const double s = len2 > 0 ? std::clamp((x - p).dot(d) / len2, 0.0, 1.0) : 0.0;
-    return (p + s * d - x).norm();
-}
-Vec3 closest_on_segment(const Vec3& x, const Vec3& p, const Vec3& q) {
-    const Vec3 d = q - p;
-    const double len2 = d.squaredNorm();
-    return p + (len2 > 0 ? std::clamp((x - p).dot(d) / len2, 0.0, 1.0) : 0.0) * d;
-}
+double distance_to_segment(const Vec3& x, const Vec3& p, const Vec3& q) { return (closest_on_segment(x, p, q) - x).norm(); }
 
-// Closest point of triangle (a, b, c) to p (Ericson, Real-Time Collision
-// Detection, 5.1.5).
-Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
-    const Vec3 ab = b - a, ac = c - a, ap = p - a;
-    const double d1 = ab.dot(ap), d2 = ac.dot(ap);
-    if (d1 <= 0 && d2 <= 0) return a;
-    const Vec3 bp = p - b;
-    const double d3 = ab.dot(bp), d4 = ac.dot(bp);
-    if (d3 >= 0 && d4 <= d3) return b;
-    const double vc = d1 * d4 - d3 * d2;
-    if (vc <= 0 && d1 >= 0 && d3 <= 0) return a + d1 / (d1 - d3) * ab;
-    const Vec3 cp = p - c;
-    const double d5 = ab.dot(cp), d6 = ac.dot(cp);
-    if (d6 >= 0 && d5 <= d6) return c;
-    const double vb = d5 * d2 - d1 * d6;
-    if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + d2 / (d2 - d6) * ac;
-    const double va = d3 * d6 - d5 * d4;
-    if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0) return b + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c - b);
-    const double denom = 1.0 / (va + vb + vc);
-    return a + ab * (vb * denom) + ac * (vc * denom);
-}
 
 // Vertices by position (a hash grid with cells of the tolerance), kept up to
 // date as vertices are inserted.

@@ -1,5 +1,7 @@
 #include "geometry/feature_curves.hpp"
 
+#include "geometry/closest_point.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -7,12 +9,6 @@
 namespace mavr {
 
 namespace {
-Vec3 closest_on_segment(const Vec3& p, const Vec3& q, const Vec3& x) {
-    const Vec3 d = q - p;
-    const double len2 = d.squaredNorm();
-    const double s = len2 > 0 ? std::clamp((x - p).dot(d) / len2, 0.0, 1.0) : 0.0;
-    return p + s * d;
-}
 std::uint64_t pack(std::int64_t i, std::int64_t j, std::int64_t k) {
     const auto u = [](std::int64_t v) { return static_cast<std::uint64_t>(v + (1 << 20)) & 0x1fffffu; };
     return (u(i) << 42) | (u(j) << 21) | u(k);
@@ -78,7 +74,7 @@ std::optional<Vec3> FeatureCurves::project(const std::vector<Label>& labels, con
                     const auto cell = c.grid.find(pack(i, j, l));
                     if (cell == c.grid.end()) continue;
                     for (auto k : cell->second) {
-                        const Vec3 y = closest_on_segment(c.segments[k][0], c.segments[k][1], x);
+                        const Vec3 y = closest_on_segment(x, c.segments[k][0], c.segments[k][1]);
                         const double d = (y - x).squaredNorm();
                         if (d < best) { best = d; result = y; }
                     }
