@@ -30,6 +30,14 @@ public:
     }
     void set(VertexId a, VertexId b, std::int32_t id) { tags_[key(a, b)] = id; }
     void erase(VertexId a, VertexId b) { tags_.erase(key(a, b)); }
+    /// Edge (a, b) was split at m: a tagged edge's two halves carry its polyline id.
+    void split(VertexId a, VertexId b, VertexId m) {
+        if (const std::int32_t id = get(a, b)) {
+            erase(a, b);
+            set(a, m, id);
+            set(m, b, id);
+        }
+    }
     /// Calls f(a, b, id) for every tagged edge, in increasing (a, b) order.
     template <class F> void for_each(F&& f) const {
         std::vector<std::pair<std::uint64_t, std::int32_t>> all(tags_.begin(), tags_.end());

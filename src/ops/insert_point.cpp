@@ -8,28 +8,33 @@
 
 namespace mavr::ops {
 
+bool plan_subdivision(const TetMesh& mesh, const std::vector<TetId>& around, std::span<const VertexId> simplex,
+                      VertexId p, CavityPlan& plan) {
+    plan.clear();
+    plan.old_tets = around;
+    for (TetId t : around)
+        for (VertexId s : simplex) {
+            auto v = mesh.vertices(t);
+            v[mesh.local_index(t, s)] = p;
+            if (!mesh.is_dummy(t) &&
+                orient3d(mesh.position(v[0]), mesh.position(v[1]), mesh.position(v[2]), mesh.position(v[3])) <= 0)
+                return false;
+            plan.new_tets.push_back({v, mesh.label(t)});
+        }
+    return true;
+}
+
 namespace {
 
-// Stellar subdivision of the simplex `simplex` (2 or 3 vertices) inside the
-// tets `around` (all the tets containing it) by a new vertex.
+// Subdivision of `simplex` inside `around` by a new vertex at `point`, else
+// half-way to `fallback`, else at `fallback`.
 InsertResult subdivide(TetMesh& mesh, const std::vector<TetId>& around, const std::vector<VertexId>& simplex,
                        const Vec3& point, const Vec3& fallback, VertexId* created) {
     CavityPlan plan;
     const VertexId p = mesh.add_vertex(point);  // removed on failure
     auto plan_at = [&](const Vec3& x) {
         mesh.set_position(p, x);
-        plan.clear();
-        plan.old_tets = around;
-        for (TetId t : around)
-            for (VertexId s : simplex) {
-                auto v = mesh.vertices(t);
-                v[mesh.local_index(t, s)] = p;  // the vertex order, hence the orientation, is kept
-                if (!mesh.is_dummy(t) &&
-                    orient3d(mesh.position(v[0]), mesh.position(v[1]), mesh.position(v[2]), mesh.position(v[3])) <= 0)
-                    return false;
-                plan.new_tets.push_back({v, mesh.label(t)});
-            }
-        return true;
+        return plan_subdivision(mesh, around, simplex, p, plan);
     };
     InsertResult result = InsertResult::AtPoint;
     if (!plan_at(point)) {  // half-way to the fallback, then the fallback itself
@@ -57,12 +62,7 @@ InsertResult insert_on_edge(TetMesh& mesh, VertexId a, VertexId b, TetId start, 
     VertexId p;
     const InsertResult r = subdivide(mesh, shell, {a, b}, point, fallback, &p);
     if (r != InsertResult::AtPoint && r != InsertResult::AtFallback) return r;
-    if (tags)
-        if (const std::int32_t tag = tags->get(a, b)) {
-            tags->erase(a, b);
-            tags->set(a, p, tag);
-            tags->set(p, b, tag);
-        }
+    if (tags) tags->split(a, b, p);
     if (created) *created = p;
     return r;
 }

@@ -14,12 +14,25 @@
 #pragma once
 
 #include "features/edge_tags.hpp"
+#include "ops/cavity.hpp"
 
 #include <mavr/tet_mesh.hpp>
+
+#include <span>
+#include <vector>
 
 namespace mavr::ops {
 
 enum class InsertResult { AtPoint, AtFallback, Inverted, NotManifold };
+
+/// The stellar subdivision of `simplex` (an edge or a face: 2 or 3 vertices)
+/// by the vertex p (already at its position) in `around`, the tets containing
+/// the simplex: each tet gives one tet per simplex vertex, with p in that
+/// vertex's place (vertex order, hence orientation, kept). Fills `plan`'s old
+/// and new tets; false when a non-dummy new tet is not positively oriented
+/// (exact). The caller then runs plan_cavity / apply_cavity. Also split_edge's.
+bool plan_subdivision(const TetMesh& mesh, const std::vector<TetId>& around, std::span<const VertexId> simplex,
+                      VertexId p, CavityPlan& plan);
 
 /// Inserts a vertex into edge (a, b) (found in tet `start`). A tagged edge's
 /// two halves keep its tag (`tags` may be null).

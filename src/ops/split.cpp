@@ -1,6 +1,7 @@
 #include "ops/split.hpp"
 
 #include "ops/cavity.hpp"
+#include "ops/insert_point.hpp"
 
 #include "geometry/feature_curves.hpp"
 #include "geometry/mls.hpp"
@@ -8,6 +9,7 @@
 #include <mavr/predicates.hpp>
 
 #include <algorithm>
+#include <array>
 #include <optional>
 
 namespace mavr::ops {
@@ -46,25 +48,13 @@ SplitFailure split_edge(OpContext& ctx, VertexId a, VertexId b, TetId start, con
         else if (labels.size() >= 3 && ctx.curves) projected = ctx.curves->project(labels, m);
     }
     // Each tet (.. a .. b ..) becomes (.. m .. b ..) and (.. a .. m ..): the
-    // vertex order is kept, so the orientation is, up to rounding: check it.
+    // vertex order is kept, so the orientation is, up to rounding: checked.
     CavityPlan& plan = ctx.plan;
     const VertexId mv = mesh.add_vertex(projected ? *projected : m);  // removed on failure
     auto plan_at = [&](const Vec3& p) {
         mesh.set_position(mv, p);
-        plan.clear();
-        plan.old_tets = shell;
-        for (TetId t : shell) {
-            auto lower = mesh.vertices(t), upper = mesh.vertices(t);
-            lower[mesh.local_index(t, b)] = mv;
-            upper[mesh.local_index(t, a)] = mv;
-            for (const auto& v : {lower, upper}) {
-                if (!mesh.is_dummy(t) &&
-                    orient3d(mesh.position(v[0]), mesh.position(v[1]), mesh.position(v[2]), mesh.position(v[3])) <= 0)
-                    return false;
-                plan.new_tets.push_back({v, mesh.label(t)});
-            }
-        }
-        return true;
+        const std::array<VertexId, 2> lower_then_upper{b, a};  // (.. m .. b ..) first, as the shell's order
+        return plan_subdivision(mesh, shell, lower_then_upper, mv, plan);
     };
     if (!(projected && plan_at(*projected)) && !plan_at(m)) {
         mesh.remove_vertex(mv);
@@ -75,11 +65,7 @@ SplitFailure split_edge(OpContext& ctx, VertexId a, VertexId b, TetId start, con
         return SplitFailure::NotManifold;
     }
     apply_cavity(mesh, plan);
-    if (tag != 0) {  // a split tagged edge stays tagged: both halves carry its polyline id
-        ctx.tags->erase(a, b);
-        ctx.tags->set(a, mv, tag);
-        ctx.tags->set(mv, b, tag);
-    }
+    if (tag != 0) ctx.tags->split(a, b, mv);
     build_star(mesh, mv, ctx.scratch[0], ctx.tags);
     ctx.set_kind(mv, classify(mesh, ctx.scratch[0]));
     if (created) *created = mv;
