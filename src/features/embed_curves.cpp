@@ -560,6 +560,18 @@ private:
             Vec3 x_best;
             bool snap_move = false;  // vertex is an existing one to move to x_best
             double best = std::numeric_limits<double>::infinity(), bound = 0;
+            // keeps the candidate nearest the segment: an existing vertex (moved to x if
+            // `move`), or with no vertex a crossing at x on edge (u, w)
+            auto offer = [&](double score, double length, VertexId y, const Vec3& x, bool move, VertexId u, VertexId w) {
+                if (!(score < best)) return;
+                best = score;
+                bound = length;
+                vertex = y;
+                x_best = x;
+                snap_move = move;
+                u_best = u;
+                w_best = w;
+            };
             mesh_.vertex_ball(cur, ball);
             for (TetId t : ball)
                 for (int i = 0; i < 4; ++i) {
@@ -575,13 +587,7 @@ private:
                         if (std::abs(f(py)) > tol_ || g(py) <= g_cur || g(py) >= 1 || used.count(y) || walked.count(y) ||
                             !free_edge(cur, y))
                             continue;
-                        const double score = distance_to_segment(py, p, q);
-                        if (score < best) {
-                            best = score;
-                            bound = length;
-                            vertex = y;
-                            snap_move = false;
-                        }
+                        offer(distance_to_segment(py, p, q), length, y, py, false, {}, {});
                     }
                     const double fu = f(pu), fw = f(pw);
                     if (!((fu > tol_ && fw < -tol_) || (fu < -tol_ && fw > tol_))) continue;
@@ -592,29 +598,13 @@ private:
                         if (g(py) > g_cur && g(py) < 1 && !used.count(y) && !walked.count(y) && free_edge(cur, y) &&
                             movable(y) && move_if_positive(y, py, onto)) {
                             mesh_.set_position(y, py);  // a trial: moved if chosen
-                            const double score = distance_to_segment(py, p, q);
-                            if (score < best) {
-                                best = score;
-                                bound = length;
-                                vertex = y;
-                                x_best = onto;
-                                snap_move = true;
-                            }
+                            offer(distance_to_segment(py, p, q), length, y, onto, true, {}, {});
                             continue;
                         }
                     }
                     const Vec3 x = pu + s * (pw - pu);
                     if (g(x) <= g_cur || g(x) >= 1) continue;
-                    const double score = distance_to_segment(x, p, q);
-                    if (score < best) {
-                        best = score;
-                        bound = length;
-                        snap_move = false;
-                        vertex = VertexId{};
-                        u_best = uw[0];
-                        w_best = uw[1];
-                        x_best = x;
-                    }
+                    offer(distance_to_segment(x, p, q), length, VertexId{}, x, false, uw[0], uw[1]);
                 }
             if (!(best <= std::max(0.5 * bound, 0.1 * d.norm()))) return path;  // nothing forward near the segment
             if (snap_move) {
