@@ -142,11 +142,13 @@ namespace {
 // Test 2 on the balls alone, before any star is built: most short edges are
 // refused by it (in the first iterations about 60% of all attempts), and the
 // stars, the shell and the link conditions they would need cost several times
-// more. The placements tried are those collapse_edge may try from the kinds
-// alone: equal kinds -> the midpoint and both end points (similarity), else
-// the higher-dimensional vertex onto the other (inclusion; Table 1 refuses
-// the rest later). Only edges of material tets are tested, as in
-// check_placement. Returns whether any candidate placement passes.
+// more. The placements tested are those collapse_edge may try from the kinds
+// alone, except the one-ring centroid (it needs the stars): equal kinds -> the
+// midpoint and both end points (similarity), else the higher-dimensional
+// vertex onto the other (inclusion; Table 1 refuses the rest later). So an
+// edge whose only passing placement would be the centroid is refused here.
+// Only edges of material tets are tested, as in check_placement. Returns
+// whether any tested placement passes.
 bool length_test_may_pass(const OpContext& ctx, const std::vector<TetId>& ball_a, int da,
                           const std::vector<TetId>& ball_b, int db, VertexId a, VertexId b) {
     const TetMesh& mesh = ctx.mesh;

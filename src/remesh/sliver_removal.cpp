@@ -36,11 +36,12 @@ std::array<int, 6> edges_by_angle(const TetMesh& mesh, TetId t) {
 
 bool try_flips(OpContext& ctx, TetId t, bool boundary_flips) {
     TetMesh& mesh = ctx.mesh;
-    for (int e : edges_by_angle(mesh, t)) {
+    const auto order = edges_by_angle(mesh, t);  // failed removals leave t as it is
+    for (int e : order) {
         const VertexId a = mesh.vertex(t, kTetEdge[e][0]), b = mesh.vertex(t, kTetEdge[e][1]);
         if (ops::remove_edge(ctx, a, b, t) == ops::FlipFailure::None) return true;
     }
-    for (int e : edges_by_angle(mesh, t)) {  // an edge of the interface: flipped there, for quality
+    for (int e : order) {  // an edge of the interface: flipped there, for quality
         if (!boundary_flips) break;
         const VertexId a = mesh.vertex(t, kTetEdge[e][0]), b = mesh.vertex(t, kTetEdge[e][1]);
         if (ctx.kind(a) == VertexKind::Volume || ctx.kind(b) == VertexKind::Volume) continue;
