@@ -34,6 +34,9 @@ import tempfile
 import threading
 import time
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import hausdorff_floor  # noqa: E402  (bench/hausdorff_floor.py)
+
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 DATA = "/work/shared/data"
 MESH_DIR = os.path.join(DATA, "meshes")
@@ -252,6 +255,8 @@ COLUMNS = [  # key, header, format
     ("tets_below_20", "tets<20deg", "{}"),
     ("edges_in_range", "edges in [4/5,4/3]L", "{:.3f}"),
     ("hausdorff_rel_max", "hausdorff rel", "{:.2e}"),
+    ("hausdorff_bound", "bound L/2/diag", "{:.2e}"),
+    ("hausdorff_floor", "meshcheck floor", "{:.2e}"),
     ("topology_preserved", "topology", "{}"),
     ("error", "error", "{}"),
 ]
@@ -269,13 +274,16 @@ def cell(row, key, fmt):
         return str(v)
 
 
-def bench_one(args, tool, src, label, size, tets_in, workdir):
+def bench_one(args, tool, src, label, size, tets_in, workdir, floor_info=None):
     stem = f"{strip_suffix(os.path.basename(src))}__{label}__{tool}"
     dst = os.path.join(workdir, stem + ".mesh")
     if os.path.exists(dst):
         os.remove(dst)
     row = {"input": os.path.basename(src), "target_label": label, "target": size,
            "tool": tool, "tets_in": tets_in}
+    if floor_info:
+        row["hausdorff_bound"] = 0.5 * size / floor_info["diagonal"]
+        row["hausdorff_floor"] = floor_info["floor"]
     cmd = tool_command(tool, args, src, dst, size)
     row["command"] = " ".join(shlex.quote(c) for c in cmd)
     floor = rss_floor_mb()
@@ -431,6 +439,9 @@ def main(argv):
     p.add_argument("--markdown", action="store_true",
                    help="print a Markdown table on stdout at the end (rows go to stderr)")
     p.add_argument("--json", metavar="OUT.json", help="write all rows and the setup as JSON")
+    p.add_argument("--no-floor", action="store_true",
+                   help="do not measure meshcheck's Hausdorff floor per input "
+                        "(bench/hausdorff_floor.py: the input against its 1-to-8 refinement)")
     args = p.parse_args(argv)
 
     tools = [t.strip() for t in args.tools.split(",") if t.strip()]
@@ -461,9 +472,15 @@ def main(argv):
                     rows.append(row)
                     print(text_row(row), file=live, flush=True)
             continue
+        floor_info = None
+        if not args.no_floor:
+            try:
+                floor_info = hausdorff_floor.measure(src, args.meshcheck, args.check_timeout)
+            except (OSError, ValueError, RuntimeError, subprocess.TimeoutExpired) as e:
+                print(f"# {os.path.basename(path)}: no meshcheck floor: {e}", file=live, flush=True)
         for label, size in targets:
             for tool in tools:
-                row = bench_one(args, tool, src, label, size, tets_in, workdir)
+                row = bench_one(args, tool, src, label, size, tets_in, workdir, floor_info)
                 row["input"] = os.path.basename(path)
                 rows.append(row)
                 print(text_row(row), file=live, flush=True)
