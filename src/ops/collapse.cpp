@@ -78,19 +78,46 @@ bool link_condition(const TetMesh& mesh, const VertexStar& sa, const VertexStar&
     return true;
 }
 
-// Link condition in the 2-complex of boundary facets: the boundary neighbours
-// shared by a and b are exactly the third vertices of the boundary facets
-// (a, b, c), and the boundary links of a and b share no edge.
+// Link condition in the 2-complex of boundary facets (the union of all
+// interfaces) and in each interface (label pair) alone: a boundary neighbour
+// c shared by a and b must be the third vertex of a boundary facet (a, b, c),
+// of the same interface as the facets on ac and bc where both are edges of
+// one interface; and the boundary links of a and b share no edge.
 bool boundary_link_condition(const VertexStar& sa, const VertexStar& sb) {
-    auto opposite_on_facet = [&](VertexId c) {  // is (a, b, c) a boundary facet?
-        for (const auto& e : sa.boundary_link)
-            if ((e[0] == sb.v && e[1] == c) || (e[1] == sb.v && e[0] == c)) return true;
+    using Interface = std::array<Label, 2>;
+    // The moving vertex a on an edge where one interface touches itself
+    // (more than two facets, only two labels: two sheets of the same
+    // interface kissing along a curve) stays: there the link conditions did
+    // not keep the interface's components (ircad_tets_labled, interface 1-65
+    // split in two by such a collapse while every condition here held).
+    for (const auto& n : sa.neighbors)
+        if (n.boundary_facets > 2 && VertexStar::count(n.label_mask) == 2) return false;
+    // Does star s have a facet of interface I on edge (s.v, c)? Also (s.v, c, d) for d = `third` when valid.
+    auto has_facet = [](const VertexStar& s, VertexId c, const Interface& I, VertexId third) {
+        for (std::size_t k = 0; k < s.boundary_link.size(); ++k) {
+            const auto& e = s.boundary_link[k];
+            if (s.boundary_link_labels[k] != I || (e[0] != c && e[1] != c)) continue;
+            if (!third.valid() || e[0] == third || e[1] == third) return true;
+        }
         return false;
     };
     for (const auto& n : sb.neighbors) {
         if (n.boundary_facets == 0 || n.w == sa.v) continue;
         const auto* m = sa.find(n.w);
-        if (m && m->boundary_facets > 0 && !opposite_on_facet(n.w)) return false;
+        if (!m || m->boundary_facets == 0) continue;
+        // c = n.w: (a, b, c) must be a boundary facet (in the union of the
+        // interfaces), and every interface of a facet on edge (b, c) that
+        // also has a facet on (a, c) must have the facet (a, b, c).
+        bool facet = false;
+        for (const auto& e : sa.boundary_link)
+            if ((e[0] == sb.v && e[1] == n.w) || (e[1] == sb.v && e[0] == n.w)) facet = true;
+        if (!facet) return false;
+        for (std::size_t k = 0; k < sb.boundary_link.size(); ++k) {
+            const auto& e = sb.boundary_link[k];
+            if (e[0] != n.w && e[1] != n.w) continue;
+            const Interface& I = sb.boundary_link_labels[k];
+            if (has_facet(sa, n.w, I, VertexId{}) && !has_facet(sa, n.w, I, sb.v)) return false;
+        }
     }
     for (const auto& e : sa.boundary_link)
         for (const auto& g : sb.boundary_link)
@@ -160,8 +187,8 @@ bool length_test_may_pass(const OpContext& ctx, const std::vector<TetId>& ball_a
             for (VertexId w : mesh.vertices(t)) {
                 if (w == self || w == other) continue;
                 const Vec3& q = mesh.position(w);
-                if (midpoint && ctx.too_long(mid, q)) midpoint = false;
-                if (onto && ctx.too_long(end, q)) onto = false;
+                if (midpoint && ctx.too_long_for_collapse(mid, q)) midpoint = false;
+                if (onto && ctx.too_long_for_collapse(end, q)) onto = false;
             }
             if (!midpoint && !onto) return;
         }
@@ -199,7 +226,7 @@ CollapseFailure check_placement(OpContext& ctx, const VertexStar& moving, const 
             for (std::size_t k = 0; k < s.labels.size() && k < 32; ++k)
                 if (s.labels[k] > 0) material |= 1u << k;
             for (const auto& n : s.neighbors)
-                if (n.w != other && (n.label_mask & material) && ctx.too_long(p, mesh.position(n.w))) return true;
+                if (n.w != other && (n.label_mask & material) && ctx.too_long_for_collapse(p, mesh.position(n.w))) return true;
             return false;
         };
         if (too_long_ring(moving, b) || (both_move && too_long_ring(staying, a))) return CollapseFailure::EdgeTooLong;

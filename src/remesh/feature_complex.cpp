@@ -28,6 +28,7 @@ void complete_star(const TetMesh& mesh, VertexStar& star, const EdgeTags* tags) 
 
     star.neighbors.clear();
     star.boundary_link.clear();
+    star.boundary_link_labels.clear();
     if (star.mark_.size() < mesh.vertex_capacity()) {
         star.mark_.resize(mesh.vertex_capacity(), 0);
         star.slot_.resize(mesh.vertex_capacity(), 0);
@@ -66,6 +67,8 @@ void complete_star(const TetMesh& mesh, VertexStar& star, const EdgeTags* tags) 
             }
             if (y < x) std::swap(x, y);
             star.boundary_link.push_back({x, y});
+            const Label lt = mesh.label(t), lu = mesh.label(u);
+            star.boundary_link_labels.push_back({std::min(lt, lu), std::max(lt, lu)});
             for (VertexId w : {x, y}) ++star.neighbors[star.slot_[w.index()]].boundary_facets;
         }
     }

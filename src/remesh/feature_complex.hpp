@@ -48,6 +48,7 @@ struct VertexStar {
     std::vector<Label> labels;                          ///< S(v), sorted
     std::vector<Neighbor> neighbors;                    ///< in ball order (deterministic)
     std::vector<std::array<VertexId, 2>> boundary_link; ///< (x, y) of each boundary facet (v, x, y)
+    std::vector<std::array<Label, 2>> boundary_link_labels; ///< its interface: the two labels, sorted
     bool too_many_labels = false;                       ///< |S(v)| > 32
 
     std::uint32_t full_mask() const { return labels.size() >= 32 ? ~0u : (1u << labels.size()) - 1u; }
