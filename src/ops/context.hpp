@@ -45,6 +45,10 @@ struct OpContext {
     VertexStar scratch[2];
     /// The cavity plan reused by the operations.
     CavityPlan plan;
+    /// Test 2 of a collapse: no new edge longer than this many local targets.
+    /// The paper's value is the split threshold, 4/3; the driver relaxes it
+    /// before the last iteration (remesher.cpp says why).
+    double collapse_length_limit = 4.0 / 3.0;
 
     VertexKind kind(VertexId v) const { return kinds[v.index()]; }
     void set_kind(VertexId v, VertexKind k) {
@@ -59,6 +63,9 @@ struct OpContext {
     /// The paper's thresholds: split above 4/3 l, collapse below 4/5 l.
     bool too_long(const Vec3& a, const Vec3& b) const { return (a - b).norm() > 4.0 / 3.0 * target_at(a, b); }
     bool too_short(const Vec3& a, const Vec3& b) const { return (a - b).norm() < 4.0 / 5.0 * target_at(a, b); }
+    bool too_long_for_collapse(const Vec3& a, const Vec3& b) const {
+        return (a - b).norm() > collapse_length_limit * target_at(a, b);
+    }
 };
 
 }  // namespace mavr::ops

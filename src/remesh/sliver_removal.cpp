@@ -145,15 +145,17 @@ SliverStats remove_slivers(OpContext& ctx, double min_angle_degrees, bool bounda
     std::vector<TetId> shell;
     constexpr int kMaxRounds = 10;
     for (int round = 1; round <= kMaxRounds; ++round) {
-        std::vector<TetId> bad;
+        std::vector<std::pair<double, TetId>> bad;  // worst first: a fix around one tet can spoil its neighbours
         mesh.for_each_tet([&](TetId t) {
-            if (ctx.is_material(t) && min_angle_of(mesh, t) < min_angle_degrees) bad.push_back(t);
+            if (!ctx.is_material(t)) return;
+            if (const double angle = min_angle_of(mesh, t); angle < min_angle_degrees) bad.push_back({angle, t});
         });
         stats.remaining = bad.size();
         if (bad.empty()) break;
+        std::sort(bad.begin(), bad.end());
         stats.rounds = round;
         std::size_t improved = 0;
-        for (TetId t : bad) {
+        for (const auto& [angle, t] : bad) {
             if (!mesh.is_alive(t) || mesh.is_dummy(t) || min_angle_of(mesh, t) >= min_angle_degrees) continue;
             if (try_flips(ctx, t, boundary_flips)) { ++stats.flips; ++improved; continue; }
             if (try_collapse(ctx, t)) { ++stats.collapses; ++improved; continue; }
