@@ -122,6 +122,18 @@ double MlsModel::support(InterfaceKey key) const {
     return m ? m->support : 0.0;
 }
 
+std::vector<InterfaceKey> MlsModel::sampled_keys() const {
+    std::vector<InterfaceKey> keys;
+    for (const InterfaceModel& m : impl_->interfaces)
+        if (!m.positions.empty()) keys.push_back(m.key);
+    return keys;
+}
+
+std::span<const Vec3> MlsModel::samples(InterfaceKey key) const {
+    const InterfaceModel* m = impl_->find(key);
+    return m ? std::span<const Vec3>(m->positions) : std::span<const Vec3>();
+}
+
 std::size_t MlsModel::num_samples() const { return impl_->samples; }
 
 bool is_voxel_staircase(const std::vector<Vec3>& points, const std::vector<BoundaryFacet>& facets) {

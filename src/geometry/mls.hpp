@@ -19,6 +19,7 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <span>
 #include <vector>
 
 namespace mavr {
@@ -97,6 +98,12 @@ public:
     /// The kernel support h of the interface (0 when absent): the smoothing
     /// scale of its surface.
     double support(InterfaceKey key) const;
+    /// The keys of the interfaces the model samples (lo < hi), sorted; none
+    /// with Projection::None.
+    std::vector<InterfaceKey> sampled_keys() const;
+    /// The point samples of an interface, in no particular order (empty when
+    /// it is absent or not sampled): the input's interface as points.
+    std::span<const Vec3> samples(InterfaceKey key) const;
     /// Number of samples of all interfaces. Memory is about 40 bytes per
     /// sample; a facet gets its vertices plus at most 64 interior samples, and
     /// an interface at most 8 interior samples per facet on average (the

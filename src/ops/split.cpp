@@ -56,7 +56,17 @@ SplitFailure split_edge(OpContext& ctx, VertexId a, VertexId b, TetId start, con
         const std::array<VertexId, 2> lower_then_upper{b, a};  // (.. m .. b ..) first, as the shell's order
         return plan_subdivision(mesh, shell, lower_then_upper, mv, plan);
     };
-    if (!(projected && plan_at(*projected)) && !plan_at(m)) {
+    // The projected position, else the first of the points 1/2 and 1/4 of the
+    // way there from the midpoint that keeps every tet positive, else the
+    // midpoint: a far projection (a coarse step of a session seen from the
+    // original's interface) still makes part of the way, and the smoothing
+    // goes on from there.
+    auto plan_towards = [&](const Vec3& p) {
+        for (double t : {1.0, 0.5, 0.25})
+            if (plan_at(m + t * (p - m))) return true;
+        return false;
+    };
+    if (!(projected && plan_towards(*projected)) && !plan_at(m)) {
         mesh.remove_vertex(mv);
         return SplitFailure::InvertedTet;
     }

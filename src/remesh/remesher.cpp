@@ -17,6 +17,7 @@
 #include "ops/split.hpp"
 #include "remesh/feature_complex.hpp"
 #include "remesh/imaginary_layer.hpp"
+#include "remesh/interface_fit.hpp"
 #include "remesh/sliver_removal.hpp"
 
 #include <mavr/remesh.hpp>
@@ -509,13 +510,13 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
         const std::size_t splits = split_long_edges(ctx, options);
         const std::size_t collapses = collapse_short_edges(ctx, summary.collapse_attempts);
         const std::size_t flips = flip_pass(ctx, kFlipThreshold, options);
-        const std::size_t moves = smooth_pass(ctx);
+        const std::size_t moves = smooth_pass(ctx) + fit_interfaces_to_samples(ctx);
         record("iteration", it, splits, collapses, flips, moves, start);
     }
     for (int c = 1; c <= options.cycles; ++c) {
         const auto start = Clock::now();
         const std::size_t flips = flip_pass(ctx, kFlipThreshold, options);
-        const std::size_t moves = smooth_pass(ctx);
+        const std::size_t moves = smooth_pass(ctx) + fit_interfaces_to_samples(ctx);
         record("cycle", c, 0, 0, flips, moves, start);
     }
     if (options.sliver_removal) {

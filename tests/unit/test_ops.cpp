@@ -1,12 +1,15 @@
 // Unit tests of the local operations on small hand-made configurations: after
 // every operation the whole mesh is validated (adjacency, conformity, exact
 // orientation) and its topological signature compared with the one before.
+#include "geometry/closest_point.hpp"
+#include "geometry/mls.hpp"
 #include "ops/boundary_flip.hpp"
 #include "ops/collapse.hpp"
 #include "ops/flip.hpp"
 #include "ops/smooth.hpp"
 #include "ops/split.hpp"
 #include "remesh/feature_complex.hpp"
+#include "remesh/interface_fit.hpp"
 
 #include <mavr/quality.hpp>
 #include <mavr/tet_mesh.hpp>
@@ -151,6 +154,116 @@ TEST(Split, ImaginaryEdgeIsNotRefinedUnlessAsked) {
     EXPECT_EQ(ops::split_edge(f.ctx, a, b, f.mesh.find_edge(a, b), {.require_material = false}),
               ops::SplitFailure::None);
     f.expect_valid_and_same_topology();
+}
+
+TEST(Split, FarProjectionMakesPartOfTheWay) {
+    // Interface x = 2 between labels 1 and 2; the MLS model is the plane
+    // x = 2 + offset (an original interface far from a coarse step's): the
+    // projected position inverts a tet of label 2 (they end at x = 3), so the
+    // new vertex goes part of the way, not back to the midpoint.
+    Fixture f(cube_grid(4, [](int i, int, int) { return i < 2 ? 1 : 2; }));
+    constexpr double offset = 1.5;
+    std::vector<Vec3> points;
+    std::vector<BoundaryFacet> facets;
+    constexpr int n = 12;
+    for (int j = 0; j <= n; ++j)
+        for (int k = 0; k <= n; ++k) points.emplace_back(2.0 + offset, -1.0 + 6.0 * j / n, -1.0 + 6.0 * k / n);
+    auto id = [](int j, int k) { return static_cast<std::uint32_t>(k + (n + 1) * j); };
+    for (int j = 0; j < n; ++j)
+        for (int k = 0; k < n; ++k) {  // normals along +x: from label 1 to label 2
+            facets.push_back({{id(j, k), id(j + 1, k), id(j + 1, k + 1)}, {1, 2}, true});
+            facets.push_back({{id(j, k), id(j + 1, k + 1), id(j, k + 1)}, {1, 2}, true});
+        }
+    const MlsModel mls = MlsModel::build(points, facets, {.projection = Projection::Hpss});
+    f.ctx.mls = &mls;
+    const Vec3 p(2, 1, 2), q(2, 2, 2);
+    const VertexId a = vertex_at(f.mesh, p), b = vertex_at(f.mesh, q);
+    ASSERT_TRUE(f.mesh.find_edge(a, b).valid());
+    const std::optional<Vec3> projected = mls.project(0.5 * (p + q), {1, 2});
+    ASSERT_TRUE(projected);
+    ASSERT_NEAR(projected->x(), 2.0 + offset, 1e-6);
+    VertexId m;
+    ASSERT_EQ(ops::split_edge(f.ctx, a, b, f.mesh.find_edge(a, b), {}, &m), ops::SplitFailure::None);
+    f.expect_valid_and_same_topology();
+    const Vec3 x = f.mesh.position(m);
+    EXPECT_GT(x.x(), 2.0 + 1e-9);
+    EXPECT_LT(x.x(), 2.0 + offset - 1e-9);
+    EXPECT_NEAR(x.y(), 1.5, 1e-6);  // on the way from the midpoint to the projection
+    EXPECT_NEAR(x.z(), 2.0, 1e-6);
+}
+
+// ---- interface fit -----------------------------------------------------------
+
+namespace {
+/// The plane x = 2 over [0, 4]^2 (where the mesh's interface is) with a bump
+/// of height `height` around (y, z) = (2, 2), triangulated, as the interface
+/// {1, 2} (normals along +x).
+MlsModel bumped_plane(double height) {
+    std::vector<Vec3> points;
+    std::vector<BoundaryFacet> facets;
+    constexpr int n = 48;
+    for (int j = 0; j <= n; ++j)
+        for (int k = 0; k <= n; ++k) {
+            const double y = 4.0 * j / n, z = 4.0 * k / n;
+            const double r2 = (y - 2.0) * (y - 2.0) + (z - 2.0) * (z - 2.0);
+            points.emplace_back(2.0 + height * std::exp(-r2 / 0.18), y, z);
+        }
+    auto id = [](int j, int k) { return static_cast<std::uint32_t>(k + (n + 1) * j); };
+    for (int j = 0; j < n; ++j)
+        for (int k = 0; k < n; ++k) {
+            facets.push_back({{id(j, k), id(j + 1, k), id(j + 1, k + 1)}, {1, 2}, true});
+            facets.push_back({{id(j, k), id(j + 1, k + 1), id(j, k + 1)}, {1, 2}, true});
+        }
+    return MlsModel::build(points, facets, {.projection = Projection::Hpss});
+}
+
+/// The largest distance from the model's samples of {1, 2} to the mesh's
+/// interface between labels 1 and 2 (brute force).
+double largest_miss(const TetMesh& mesh, const MlsModel& mls) {
+    std::vector<std::array<Vec3, 3>> facets;
+    mesh.for_each_face([&](TetId t, int i) {
+        const Label a = mesh.label(t), b = mesh.label(mesh.neighbor(t, i));
+        if (std::min(a, b) != 1 || std::max(a, b) != 2) return;
+        facets.push_back({mesh.position(mesh.vertex(t, kTetFace[i][0])), mesh.position(mesh.vertex(t, kTetFace[i][1])),
+                          mesh.position(mesh.vertex(t, kTetFace[i][2]))});
+    });
+    double worst = 0.0;
+    for (const Vec3& s : mls.samples({1, 2})) {
+        double d = std::numeric_limits<double>::infinity();
+        for (const auto& f : facets) d = std::min(d, (closest_on_triangle(s, f[0], f[1], f[2]) - s).norm());
+        worst = std::max(worst, d);
+    }
+    return worst;
+}
+}  // namespace
+
+TEST(InterfaceFit, VertexIsPulledOntoAPartOfTheModelTheInterfaceMisses) {
+    // Interface x = 2; the model has a narrow bump of height 0.5 on it at
+    // (2, 2, 2), a vertex of the mesh: the samples on the bump are farther
+    // than a quarter of the target (1) from the interface and pull the vertex
+    // towards the bump's top.
+    Fixture f(cube_grid(4, [](int i, int, int) { return i < 2 ? 1 : 2; }));
+    const MlsModel mls = bumped_plane(0.5);
+    f.ctx.mls = &mls;
+    const double before = largest_miss(f.mesh, mls);
+    ASSERT_GT(before, 0.45);
+    const VertexId v = vertex_at(f.mesh, Vec3(2, 2, 2));
+    ASSERT_EQ(f.ctx.kind(v), VertexKind::Surface);
+    EXPECT_GE(fit_interfaces_to_samples(f.ctx), 1u);
+    f.expect_valid_and_same_topology();
+    EXPECT_GT(f.mesh.position(v).x(), 2.1);  // towards the bump's top
+    EXPECT_LT(largest_miss(f.mesh, mls), before - 0.1);
+}
+
+TEST(InterfaceFit, InterfaceOnTheModelDoesNotMove) {
+    Fixture f(cube_grid(4, [](int i, int, int) { return i < 2 ? 1 : 2; }));
+    const MlsModel mls = bumped_plane(0.0);
+    f.ctx.mls = &mls;
+    const TetMesh before = f.mesh;
+    EXPECT_EQ(fit_interfaces_to_samples(f.ctx), 0u);
+    for (std::size_t v = 0; v < f.mesh.vertex_capacity(); ++v)
+        if (f.mesh.is_alive(VertexId(v)) && !f.mesh.is_dummy(VertexId(v)))
+            EXPECT_EQ(f.mesh.position(VertexId(v)), before.position(VertexId(v)));
 }
 
 // ---- collapse: Table 1 -----------------------------------------------------
