@@ -365,6 +365,34 @@ TEST(Collapse, TubularRegionIsNotPinched) {
     f.expect_valid_and_same_topology();
 }
 
+TEST(Collapse, InterfaceTouchingItselfAlongAnEdgeKeepsItsTopology) {
+    // Two columns of label 2 that share only a line of edges (and two cubes
+    // sharing only a vertex): interface 1-2 touches itself there, four facets
+    // around each edge, two labels only, the line's inner vertex a feature
+    // vertex (as the kissing sheets of ircad_tets_labled). Every collapse the
+    // rules allow, whatever the target, keeps the signature.
+    auto label = [](int i, int j, int k) -> Label {
+        const bool kiss_edge = ((i == 1 && j == 1) || (i == 2 && j == 2)) && k >= 1 && k <= 2;  // line x = y = 2, z in [1, 3]
+        const bool kiss_vertex = (i == 1 && j == 1 && k == 3) || (i == 2 && j == 2 && k == 4);  // vertex (2, 2, 4)
+        return kiss_edge || kiss_vertex ? 2 : 1;
+    };
+    for (double target : {0.9, 3.0, 100.0}) {
+        Fixture f(cube_grid(5, label), target);
+        for (int round = 0; round < 10; ++round) {
+            std::vector<std::pair<VertexId, VertexId>> edges;
+            f.mesh.for_each_edge([&](TetId, VertexId a, VertexId b) { edges.emplace_back(a, b); });
+            for (auto [a, b] : edges) {
+                if (f.mesh.is_dummy(a) || f.mesh.is_dummy(b)) continue;
+                if (!f.mesh.is_alive(a) || !f.mesh.is_alive(b) || !f.mesh.find_edge(a, b).valid()) continue;
+                if (ops::collapse_edge(f.ctx, a, b) != ops::CollapseFailure::None) continue;
+                ASSERT_EQ(to_json(topology_signature(f.mesh.to_mesh_data())).dump(), to_json(f.signature).dump())
+                    << "target " << target << ": collapse " << a.value << "-" << b.value;
+            }
+        }
+        f.expect_valid_and_same_topology();
+    }
+}
+
 TEST(Collapse, EdgeTooLongIsRefused) {
     Fixture f(cube_grid(4, [](int, int, int) { return 1; }), 0.3);  // every new edge would exceed 4/3 * 0.3
     const VertexId a = vertex_at(f.mesh, Vec3(2, 2, 2)), b = vertex_at(f.mesh, Vec3(2, 2, 1));
