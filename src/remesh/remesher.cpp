@@ -417,43 +417,12 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
         summary.imaginary_layer = "disabled";
     }
     TetMesh mesh = TetMesh::from_mesh_data(data);
-    // Features (issue 5): creases label the imaginary tets, user polylines become tagged edges.
-    features::Prepared feature_prep;
-    if (options.features.active()) {
-        feature_prep = features::prepare_features(mesh, data, options.features);
-        summary.features = feature_prep.summary;
-        progress.line("features: {}", summary.features);
-    }
-    std::vector<VertexKind> kinds = classify_all(mesh, &feature_prep.tags);
-    features::apply_corners(feature_prep, kinds);
-    if (options.protect_boundaries)
-        for (auto& k : kinds)
-            if (k != VertexKind::Volume) k = VertexKind::Corner;
-    // Sessions: the models (MLS, curves, l_0, sizing) come from the original input.
+    // Sessions: the models (MLS, curves, l_0, sizing) come from the original
+    // input. l_0 and the sizing are computed before the features are prepared
+    // (the embedded curves' vertices would shorten the edges l_0 averages).
     std::optional<TetMesh> reference_mesh;
     if (options.reference) reference_mesh.emplace(TetMesh::from_mesh_data(*options.reference));
     const TetMesh& model = reference_mesh ? *reference_mesh : mesh;
-    const MlsModel mls = [&] {
-        if (reference_mesh) return reference_mls(*reference_mesh, mesh, {.projection = options.projection});
-        std::vector<Vec3> points(mesh.vertex_capacity());
-        for (std::size_t v = 0; v < points.size(); ++v) points[v] = mesh.position(VertexId(v));
-        return MlsModel::build(points, boundary_facets(mesh), {.projection = options.projection});
-    }();
-    summary.projection = projection_name(mls.projection());
-    const FeatureCurves curves =
-        reference_mesh ? reference_feature_curves(*reference_mesh, mesh, &feature_prep.tags, feature_prep.curve_geometry)
-                       : feature_curves(mesh, &feature_prep.tags, feature_prep.curve_geometry);
-    {
-        std::size_t count[4] = {0, 0, 0, 0};
-        for (std::size_t v = 0; v < kinds.size(); ++v)
-            if (mesh.is_alive(VertexId(v)) && !mesh.is_dummy(VertexId(v))) ++count[dimension(kinds[v])];
-        progress.line("preprocess: {} tets, {} vertices (volume {}, surface {}, feature {}, corner {}), "
-                      "imaginary layer {}, projection {} ({} samples), {} feature segments, {:.2f} s",
-                      mesh.num_tets(), mesh.num_vertices() - 1, count[3], count[2], count[1], count[0],
-                      summary.imaginary_layer, summary.projection, mls.num_samples(), curves.num_segments(),
-                      seconds_since(t0));
-    }
-
     const double uniform = options.relative_size > 0 ? options.relative_size * mean_interface_edge_length(model)
                                                      : options.target_edge_length;
     summary.target_edge_length = uniform;
@@ -477,6 +446,39 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
         target = [uniform](const Vec3&) { return uniform; };
     }
     summary.sizing = target;
+    // Features (issue 5): creases label the imaginary tets, user polylines become tagged edges.
+    features::Prepared feature_prep;
+    if (options.features.active()) {
+        feature_prep = features::prepare_features(mesh, data, options.features);
+        summary.features = feature_prep.summary;
+        progress.line("features: {}", summary.features);
+    }
+    std::vector<VertexKind> kinds = classify_all(mesh, &feature_prep.tags);
+    features::apply_corners(feature_prep, kinds);
+    if (options.protect_boundaries)
+        for (auto& k : kinds)
+            if (k != VertexKind::Volume) k = VertexKind::Corner;
+    const MlsModel mls = [&] {
+        if (reference_mesh) return reference_mls(*reference_mesh, mesh, {.projection = options.projection});
+        std::vector<Vec3> points(mesh.vertex_capacity());
+        for (std::size_t v = 0; v < points.size(); ++v) points[v] = mesh.position(VertexId(v));
+        return MlsModel::build(points, boundary_facets(mesh), {.projection = options.projection});
+    }();
+    summary.projection = projection_name(mls.projection());
+    const FeatureCurves curves =
+        reference_mesh ? reference_feature_curves(*reference_mesh, mesh, &feature_prep.tags, feature_prep.curve_geometry)
+                       : feature_curves(mesh, &feature_prep.tags, feature_prep.curve_geometry);
+    {
+        std::size_t count[4] = {0, 0, 0, 0};
+        for (std::size_t v = 0; v < kinds.size(); ++v)
+            if (mesh.is_alive(VertexId(v)) && !mesh.is_dummy(VertexId(v))) ++count[dimension(kinds[v])];
+        progress.line("preprocess: {} tets, {} vertices (volume {}, surface {}, feature {}, corner {}), "
+                      "imaginary layer {}, projection {} ({} samples), {} feature segments, {:.2f} s",
+                      mesh.num_tets(), mesh.num_vertices() - 1, count[3], count[2], count[1], count[0],
+                      summary.imaginary_layer, summary.projection, mls.num_samples(), curves.num_segments(),
+                      seconds_since(t0));
+    }
+
     ops::OpContext ctx{.mesh = mesh,
                        .kinds = kinds,
                        .target = target,

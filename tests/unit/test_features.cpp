@@ -780,6 +780,23 @@ TEST(RemeshFeatures, UserPolylineSurvivesRefinementAndFreezeKeepsItsVertices) {
     }
 }
 
+// --size-rel is relative to the input's mean boundary edge length: the
+// vertices the free curve inserts into the surface do not shorten it (they
+// did: a finer mesh with curves than without).
+TEST(RemeshFeatures, RelativeSizeIsTheInputsWithFreeCurves) {
+    const MeshData data = cube_grid(4);
+    RemeshOptions options;
+    options.relative_size = 1.5;
+    options.iterations = 1;
+    options.cycles = 0;
+    const double plain = remesh(data, options).summary.target_edge_length;
+    options.features.curves = parse_feature_polylines(kFreeCurve, "free.txt");
+    const RemeshResult r = remesh(data, options);
+    EXPECT_NE(r.summary.features.find("inserted"), std::string::npos) << r.summary.features;
+    EXPECT_GT(plain, 0);
+    EXPECT_DOUBLE_EQ(r.summary.target_edge_length, plain);
+}
+
 // ---- command line --------------------------------------------------------------
 
 namespace {
