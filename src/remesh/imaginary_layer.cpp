@@ -14,8 +14,9 @@
 //    hull of the pushed vertices is used instead, which cannot.
 // 3. A PLC of the inflated hull and every input boundary facet, with a hole
 //    point inside each material component, tetrahedralized by TetGen with the
-//    boundary preserved (-pYM: no Steiner point on any facet, no facet
-//    merged; no quality refinement, so the layer stays coarse). TetGen carves
+//    boundary preserved (-pq2YM: no Steiner point on any facet, no facet
+//    merged; Steiner points inside the layer for its tets' shape, see
+//    tetrahedralize_layer). TetGen carves
 //    the material away; what remains is the layer and the cavities enclosed
 //    by material, both imaginary space (label 0).
 // 4. The layer tets are appended to the input (its points and tets keep their
@@ -775,9 +776,16 @@ Attempt tetrahedralize_layer(const MeshData& mesh, const BoundaryPlc& input, con
 
     tetgenio in;
     set_plc(in, points, facets, input.holes);
-    // p: PLC, Y: no Steiner point on any facet, M: facets kept as given (no
-    // merging of coplanar ones), J: every input point kept at its index, Q: quiet.
-    auto run = run_tetgen("pYMJQ", in);
+    // p: PLC, q2: Steiner points inside the layer until every tet's
+    // radius-edge ratio is at most 2 (without, the layer's tets join the
+    // boundary vertices to the hull's directly, many of them nearly flat, and
+    // a surface vertex moved by a fraction of an edge inverts one: collapses,
+    // smoothing and the curve embedding are refused next to the boundary;
+    // free curve on cgal_sphere 0.5x: min dihedral 14.3 -> 25.2, fandisk 2x
+    // with creases 21.2 -> 25.0), Y: no Steiner point on any facet, M: facets
+    // kept as given (no merging of coplanar ones), J: every input point kept
+    // at its index, Q: quiet.
+    auto run = run_tetgen("pq2YMJQ", in);
     Attempt attempt;
     if (auto* failure = std::get_if<TetgenFailure>(&run)) {
         attempt.tetgen_code = failure->code;
