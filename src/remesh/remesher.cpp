@@ -9,6 +9,7 @@
 #include "features/features.hpp"
 #include "geometry/feature_curves.hpp"
 #include "geometry/mls.hpp"
+#include "geometry/point_grid.hpp"
 #include "geometry/tet_shape.hpp"
 #include "ops/boundary_flip.hpp"
 #include "ops/collapse.hpp"
@@ -390,6 +391,64 @@ double mean_interface_edge_length(const TetMesh& mesh) {
     return total / static_cast<double>(edges.size());
 }
 
+/// Corners closer to each other than the target (frozen curve points, user
+/// corners, sharp turns) keep the edges between them, and a tet on such an
+/// edge h whose other vertices are a target l away has a dihedral angle of
+/// about 2 atan(h / 2l) there (frozen free curve on cgal_sphere at 2x: h =
+/// 0.047, l = 0.2, 17 degrees). So the target is graded down towards every
+/// such corner c: min(target, h_c + |p - c| / 2), h_c its distance to the
+/// nearest other corner (a gradation of 1.5 around it).
+SizingFunction graded_towards_corners(SizingFunction target, const TetMesh& mesh, const std::vector<VertexId>& corners) {
+    constexpr double kSlope = 0.5;
+    struct Cones {
+        detail::PointGrid grid;
+        std::vector<Vec3> apex;  // in grid order
+        std::vector<double> size;
+        double reach = 0;        // beyond it from its apex no cone is below the target
+    };
+    std::vector<Vec3> points;
+    double widest = 0;
+    for (VertexId c : corners) {
+        points.push_back(mesh.position(c));
+        widest = std::max(widest, target(points.back()));
+    }
+    detail::PointGrid all;
+    const std::vector<std::uint32_t> order = all.build(points, widest);
+    std::vector<Vec3> apex;
+    std::vector<double> size;
+    double reach = 0;
+    for (std::uint32_t i : order) {
+        const Vec3& p = points[i];
+        const double local = target(p);
+        double nearest = local;
+        all.for_each_range(p - Vec3::Constant(local), p + Vec3::Constant(local), [&](std::uint32_t begin, std::uint32_t end) {
+            for (std::uint32_t k = begin; k < end; ++k)
+                if (const double d = (points[order[k]] - p).norm(); d > 0 && d < nearest) nearest = d;
+        });
+        if (nearest >= local) continue;
+        apex.push_back(p);
+        size.push_back(nearest);
+        reach = std::max(reach, (local - nearest) / kSlope);
+    }
+    if (apex.empty()) return target;
+    auto cones = std::make_shared<Cones>();
+    const std::vector<std::uint32_t> cone_order = cones->grid.build(apex, reach);
+    for (std::uint32_t i : cone_order) {
+        cones->apex.push_back(apex[i]);
+        cones->size.push_back(size[i]);
+    }
+    cones->reach = reach;
+    return [target = std::move(target), cones](const Vec3& p) {
+        double result = target(p);
+        const Vec3 r = Vec3::Constant(cones->reach);
+        cones->grid.for_each_range(p - r, p + r, [&](std::uint32_t begin, std::uint32_t end) {
+            for (std::uint32_t k = begin; k < end; ++k)
+                result = std::min(result, cones->size[k] + kSlope * (p - cones->apex[k]).norm());
+        });
+        return result;
+    };
+}
+
 }  // namespace
 
 double mean_boundary_edge_length(const MeshData& data) {
@@ -455,6 +514,10 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
     }
     std::vector<VertexKind> kinds = classify_all(mesh, &feature_prep.tags);
     features::apply_corners(feature_prep, kinds);
+    if (!feature_prep.corners.empty()) {
+        target = graded_towards_corners(std::move(target), mesh, feature_prep.corners);
+        summary.sizing = target;
+    }
     if (options.protect_boundaries)
         for (auto& k : kinds)
             if (k != VertexKind::Volume) k = VertexKind::Corner;

@@ -797,6 +797,33 @@ TEST(RemeshFeatures, RelativeSizeIsTheInputsWithFreeCurves) {
     EXPECT_DOUBLE_EQ(r.summary.target_edge_length, plain);
 }
 
+// Frozen points closer than the target: the target is graded down to their
+// spacing around them (a tet on an edge between two of them is no sliver),
+// and is the uniform one far from them.
+TEST(RemeshFeatures, TargetIsGradedTowardsCornersCloserThanIt) {
+    const MeshData data = cube_grid(4);
+    FeatureSet set;
+    FeaturePolyline pl;
+    for (int k = 0; k <= 4; ++k) pl.points.emplace_back(0.4 + 0.05 * k, 0.5, 0.0);  // on the bottom face, 0.05 apart
+    set.polylines.push_back(pl);
+    RemeshOptions options;
+    options.target_edge_length = 0.3;
+    options.iterations = 1;
+    options.cycles = 0;
+    options.features.curves = set;
+    options.features.freeze_vertices = true;
+    const RemeshResult r = remesh(data, options);
+    const SizingFunction& target = r.summary.sizing;
+    ASSERT_TRUE(target);
+    for (const Vec3& p : pl.points) EXPECT_NEAR(target(p), 0.05, 1e-12) << p.transpose();
+    EXPECT_NEAR(target(Vec3(0.5, 0.5, 0.1)), 0.05 + 0.5 * 0.1, 1e-12);  // graded: half the distance
+    EXPECT_DOUBLE_EQ(target(Vec3(1, 1, 1)), 0.3);
+    for (const Vec3& p : r.mesh.points) EXPECT_LE(target(p), 0.3);
+    // the frozen points are kept
+    for (const Vec3& p : pl.points)
+        EXPECT_TRUE(std::any_of(r.mesh.points.begin(), r.mesh.points.end(), [&](const Vec3& q) { return q == p; }));
+}
+
 // ---- command line --------------------------------------------------------------
 
 namespace {
