@@ -981,15 +981,15 @@ TEST(FeaturesCli, FreeCurveOnTheSphereSurvivesAsOneChain) {
         double worst = 0;
         for (const auto& [v, n] : adj) worst = std::max(worst, distance_to_curve(m.points[v]));
         EXPECT_LT(worst, run.on_facets ? 2.5e-3 : 1.5e-2) << name;
-        // quality: no flat or nearly flat tet. The minimum angle next to a
-        // free curve is not yet robust (measured 4-30 degrees depending on
-        // the last digits of the curve and on the remesher version; see
-        // issue 5), and frozen curve points closer than the target bound the
-        // angles of their tets; so this is a regression guard, not the goal.
+        // quality: the Remesher's bound next to the curve too (measured
+        // 25.1-30.0 degrees in these four runs, 22.4-31.3 on three other
+        // curves; 6.9 and 17.2 frozen on the facets before the imaginary
+        // layer had Steiner points and the target was graded towards frozen
+        // points closer than it), with a margin for the last digits
         double worst_angle = 180;
         for (const auto& t : m.tets)
             worst_angle = std::min(worst_angle, min_dihedral_degrees(m.points[t[0]], m.points[t[1]], m.points[t[2]], m.points[t[3]]));
-        EXPECT_GT(worst_angle, 3.0) << name;
+        EXPECT_GT(worst_angle, 20.0) << name;
         if (run.freeze)  // every point of the curve is an output vertex, at its coordinates
             for (const Vec3& p : curve) {
                 double best = std::numeric_limits<double>::max();
