@@ -780,6 +780,50 @@ TEST(RemeshFeatures, UserPolylineSurvivesRefinementAndFreezeKeepsItsVertices) {
     }
 }
 
+// --size-rel is relative to the input's mean boundary edge length: the
+// vertices the free curve inserts into the surface do not shorten it (they
+// did: a finer mesh with curves than without).
+TEST(RemeshFeatures, RelativeSizeIsTheInputsWithFreeCurves) {
+    const MeshData data = cube_grid(4);
+    RemeshOptions options;
+    options.relative_size = 1.5;
+    options.iterations = 1;
+    options.cycles = 0;
+    const double plain = remesh(data, options).summary.target_edge_length;
+    options.features.curves = parse_feature_polylines(kFreeCurve, "free.txt");
+    const RemeshResult r = remesh(data, options);
+    EXPECT_NE(r.summary.features.find("inserted"), std::string::npos) << r.summary.features;
+    EXPECT_GT(plain, 0);
+    EXPECT_DOUBLE_EQ(r.summary.target_edge_length, plain);
+}
+
+// Frozen points closer than the target: the target is graded down to their
+// spacing around them (a tet on an edge between two of them is no sliver),
+// and is the uniform one far from them.
+TEST(RemeshFeatures, TargetIsGradedTowardsCornersCloserThanIt) {
+    const MeshData data = cube_grid(4);
+    FeatureSet set;
+    FeaturePolyline pl;
+    for (int k = 0; k <= 4; ++k) pl.points.emplace_back(0.4 + 0.05 * k, 0.5, 0.0);  // on the bottom face, 0.05 apart
+    set.polylines.push_back(pl);
+    RemeshOptions options;
+    options.target_edge_length = 0.3;
+    options.iterations = 1;
+    options.cycles = 0;
+    options.features.curves = set;
+    options.features.freeze_vertices = true;
+    const RemeshResult r = remesh(data, options);
+    const SizingFunction& target = r.summary.sizing;
+    ASSERT_TRUE(target);
+    for (const Vec3& p : pl.points) EXPECT_NEAR(target(p), 0.05, 1e-12) << p.transpose();
+    EXPECT_NEAR(target(Vec3(0.5, 0.5, 0.1)), 0.05 + 0.5 * 0.1, 1e-12);  // graded: half the distance
+    EXPECT_DOUBLE_EQ(target(Vec3(1, 1, 1)), 0.3);
+    for (const Vec3& p : r.mesh.points) EXPECT_LE(target(p), 0.3);
+    // the frozen points are kept
+    for (const Vec3& p : pl.points)
+        EXPECT_TRUE(std::any_of(r.mesh.points.begin(), r.mesh.points.end(), [&](const Vec3& q) { return q == p; }));
+}
+
 // ---- command line --------------------------------------------------------------
 
 namespace {
@@ -937,15 +981,15 @@ TEST(FeaturesCli, FreeCurveOnTheSphereSurvivesAsOneChain) {
         double worst = 0;
         for (const auto& [v, n] : adj) worst = std::max(worst, distance_to_curve(m.points[v]));
         EXPECT_LT(worst, run.on_facets ? 2.5e-3 : 1.5e-2) << name;
-        // quality: no flat or nearly flat tet. The minimum angle next to a
-        // free curve is not yet robust (measured 4-30 degrees depending on
-        // the last digits of the curve and on the remesher version; see
-        // issue 5), and frozen curve points closer than the target bound the
-        // angles of their tets; so this is a regression guard, not the goal.
+        // quality: the Remesher's bound next to the curve too (measured
+        // 25.1-30.0 degrees in these four runs, 22.4-31.3 on three other
+        // curves; 6.9 and 17.2 frozen on the facets before the imaginary
+        // layer had Steiner points and the target was graded towards frozen
+        // points closer than it), with a margin for the last digits
         double worst_angle = 180;
         for (const auto& t : m.tets)
             worst_angle = std::min(worst_angle, min_dihedral_degrees(m.points[t[0]], m.points[t[1]], m.points[t[2]], m.points[t[3]]));
-        EXPECT_GT(worst_angle, 3.0) << name;
+        EXPECT_GT(worst_angle, 20.0) << name;
         if (run.freeze)  // every point of the curve is an output vertex, at its coordinates
             for (const Vec3& p : curve) {
                 double best = std::numeric_limits<double>::max();
