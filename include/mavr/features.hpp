@@ -76,6 +76,11 @@ struct FeatureOptions {
     /// smooth surface, a sharp stretch of a merged VSA border) are kept as
     /// tagged polylines.
     bool keep_open_creases = true;
+    /// Detected creases (angle or VSA) shorter than this many target edge
+    /// lengths are dropped when they dangle or close on themselves: below the
+    /// output's resolution, their fixed corners would only force slivers
+    /// (0: keep every crease).
+    double min_crease_length = 1.0;
 
     bool active() const {
         return detection != FeatureDetection::None || use_input_features || !curves.empty();

@@ -227,6 +227,10 @@ struct RemeshCommand {
         app->add_option("--vsa-error", options.features.vsa_error,
                         "VSA: L2,1 error per unit area at which proxy insertion stops (default 0.02)")
             ->check(CLI::PositiveNumber);
+        app->add_option("--min-crease-length", options.features.min_crease_length,
+                        "Detected creases that dangle or close on themselves and are shorter than this many target "
+                        "edge lengths are dropped: below the output's resolution (default 1; 0 keeps every crease)")
+            ->check(CLI::NonNegativeNumber);
         app->add_flag("--no-open-creases", no_open_creases,
                       "angle: drop crease edges that do not separate two regions (default: kept as polylines)");
         app->add_option("--feature-curves", feature_curves,

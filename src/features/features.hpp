@@ -18,6 +18,7 @@
 #include <mavr/tet_mesh.hpp>
 
 #include <array>
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -39,8 +40,21 @@ struct OuterBoundary {
 
 OuterBoundary outer_boundary(const TetMesh& mesh);
 
-/// Crease edges: angle between the two facets' normals above `angle_degrees`.
-/// Regions are the components of the facet graph cut at the creases.
+/// Crease edges (sorted): edges of two outer facets whose normals are more
+/// than `angle_degrees` apart.
+std::vector<std::array<VertexId, 2>> crease_edges(const OuterBoundary& boundary, double angle_degrees);
+/// Drops the crease pieces shorter than `factor` times `target` at their
+/// middle: dangling chains (an end no other crease goes on from) and closed
+/// loops (three times that: a loop needs three edges), and connected crease
+/// networks whose bounding box has a shorter diagonal; repeated, since a
+/// dropped spur can leave another one dangling. Other chains between two
+/// junctions stay (the regions they border need them). Returns the edges dropped;
+/// `creases` stays sorted. No target or factor <= 0: nothing is dropped.
+std::size_t prune_short_creases(const TetMesh& mesh, std::vector<std::array<VertexId, 2>>& creases,
+                                const std::function<double(const Vec3&)>& target, double factor);
+/// Regions: the components of the facet graph cut at `creases` (sorted).
+std::vector<int> segment_by_creases(const OuterBoundary& boundary, const std::vector<std::array<VertexId, 2>>& creases);
+/// segment_by_creases of all crease_edges at `angle_degrees`.
 std::vector<int> segment_by_angle(const OuterBoundary& boundary, double angle_degrees);
 
 struct VsaOptions {
@@ -66,9 +80,9 @@ int region_count(const std::vector<int>& region);
 /// at `corners`); a closed loop repeats its first vertex at the end.
 std::vector<std::vector<VertexId>> region_border_chains(const OuterBoundary& boundary, const std::vector<int>& region,
                                                         const std::vector<std::array<VertexId, 2>>& extra = {});
-/// Crease edges of angle detection that do not separate two regions.
+/// The edges of `creases` (sorted) that do not separate two regions.
 std::vector<std::array<VertexId, 2>> open_creases(const OuterBoundary& boundary, const std::vector<int>& region,
-                                                  double angle_degrees);
+                                                  const std::vector<std::array<VertexId, 2>>& creases);
 
 struct LabellingStats {
     std::size_t critical_edges_split = 0;
@@ -126,8 +140,12 @@ struct Prepared {
     std::string summary;
 };
 /// Runs the feature pre-process on the remesher's mesh (built from `data`,
-/// whose vertex indices it shares). Throws Error for a bad user feature.
-Prepared prepare_features(TetMesh& mesh, const MeshData& data, const FeatureOptions& options);
+/// whose vertex indices it shares). `target` (the remesher's target edge
+/// length, if known) lets detected creases shorter than
+/// options.min_crease_length targets be dropped. Throws Error for a bad user
+/// feature.
+Prepared prepare_features(TetMesh& mesh, const MeshData& data, const FeatureOptions& options,
+                          const std::function<double(const Vec3&)>& target = {});
 /// Marks the required corners in `kinds` (after classify_all).
 void apply_corners(const Prepared& prepared, std::vector<VertexKind>& kinds);
 /// Adds the preserved feature edges and corners of `mesh` to `out` (built by

@@ -57,7 +57,8 @@ std::vector<std::vector<VertexId>> tagged_chains(const EdgeTags& tags, std::vect
 
 }  // namespace
 
-Prepared prepare_features(TetMesh& mesh, const MeshData& data, const FeatureOptions& options) {
+Prepared prepare_features(TetMesh& mesh, const MeshData& data, const FeatureOptions& options,
+                          const std::function<double(const Vec3&)>& target) {
     Prepared out;
     std::vector<std::string> notes;
     std::vector<VertexId> frozen;
@@ -70,8 +71,10 @@ Prepared prepare_features(TetMesh& mesh, const MeshData& data, const FeatureOpti
         } else {
             std::vector<int> region;
             std::string how;
+            std::vector<Edge> creases = crease_edges(boundary, options.angle);
+            const std::size_t pruned = prune_short_creases(mesh, creases, target, options.min_crease_length);
             if (options.detection == FeatureDetection::Angle) {
-                region = segment_by_angle(boundary, options.angle);
+                region = segment_by_creases(boundary, creases);
                 how = fmt::format("angle {:g}", options.angle);
             } else {
                 VsaOptions vsa;
@@ -85,7 +88,7 @@ Prepared prepare_features(TetMesh& mesh, const MeshData& data, const FeatureOpti
             }
             std::vector<Edge> open;
             if (options.keep_open_creases)  // VSA borders are closed: the open creases are added as tagged polylines
-                open = open_creases(boundary, region, options.angle);
+                open = open_creases(boundary, region, creases);
             const auto chains = region_border_chains(boundary, region, open);
             std::size_t turns = out.corners.size();
             for (const auto& c : chains) {
@@ -103,9 +106,11 @@ Prepared prepare_features(TetMesh& mesh, const MeshData& data, const FeatureOpti
             if (!open.empty()) tag_polylines(open, {}, {}, out.tags);
             turns = out.corners.size() - turns;
             notes.push_back(fmt::format("creases by {}: {} regions, {} feature polylines ({} open crease edges "
-                                        "tagged, {} sharp turns made corners), {} imaginary critical edges split, "
+                                        "tagged, {} sharp turns made corners, {} crease edges of pieces shorter than "
+                                        "{:g} target lengths dropped), {} imaginary critical edges split, "
                                         "{} imaginary tets labelled, {} boundary vertices with a spurious label",
-                                        how, regions, chains.size(), open.size(), turns, stats.critical_edges_split,
+                                        how, regions, chains.size(), open.size(), turns, pruned,
+                                        options.min_crease_length, stats.critical_edges_split,
                                         stats.tets_labelled, stats.spurious_vertices));
         }
     }

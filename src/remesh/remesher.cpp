@@ -479,7 +479,8 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
     TetMesh mesh = TetMesh::from_mesh_data(data);
     // Sessions: the models (MLS, curves, l_0, sizing) come from the original
     // input. l_0 and the sizing are computed before the features are prepared
-    // (the embedded curves' vertices would shorten the edges l_0 averages).
+    // (the embedded curves' vertices would shorten the edges l_0 averages, and
+    // the short detected creases are dropped by the target).
     std::optional<TetMesh> reference_mesh;
     if (options.reference) reference_mesh.emplace(TetMesh::from_mesh_data(*options.reference));
     const TetMesh& model = reference_mesh ? *reference_mesh : mesh;
@@ -509,7 +510,7 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
     // Features (issue 5): creases label the imaginary tets, user polylines become tagged edges.
     features::Prepared feature_prep;
     if (options.features.active()) {
-        feature_prep = features::prepare_features(mesh, data, options.features);
+        feature_prep = features::prepare_features(mesh, data, options.features, target);
         summary.features = feature_prep.summary;
         progress.line("features: {}", summary.features);
     }

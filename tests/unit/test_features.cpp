@@ -167,7 +167,7 @@ TEST(AngleFeatures, CubeHasSixRegionsAndTwelveCreaseChains) {
         EXPECT_FALSE(is_closed(c));
         EXPECT_EQ(c.size(), 4u);  // 3 edges per cube edge
     }
-    EXPECT_TRUE(features::open_creases(boundary, region, 40).empty());
+    EXPECT_TRUE(features::open_creases(boundary, region, features::crease_edges(boundary, 40)).empty());
 }
 
 TEST(AngleFeatures, CylinderHasThreeRegionsAndTwoLoops) {
@@ -183,6 +183,58 @@ TEST(AngleFeatures, CylinderHasThreeRegionsAndTwoLoops) {
     }
     // a threshold above the 90 degree rims finds nothing
     EXPECT_EQ(features::region_count(features::segment_by_angle(boundary, 95)), 1);
+}
+
+TEST(AngleFeatures, ShortCreasesArePrunedLongOnesKept) {
+    const TetMesh mesh = with_layer(cube_grid(3));
+    const auto boundary = features::outer_boundary(mesh);
+    const auto all = features::crease_edges(boundary, 40);
+    ASSERT_EQ(all.size(), 12u * 3);
+    auto uniform = [](double l) { return [l](const Vec3&) { return l; }; };
+
+    // The cube's edges (length 1, between corner junctions) at a target of 0.4: kept.
+    auto creases = all;
+    EXPECT_EQ(features::prune_short_creases(mesh, creases, uniform(0.4), 1.0), 0u);
+    EXPECT_EQ(creases, all);
+    // No target, or factor 0: nothing is dropped whatever the size.
+    EXPECT_EQ(features::prune_short_creases(mesh, creases, {}, 1.0), 0u);
+    EXPECT_EQ(features::prune_short_creases(mesh, creases, uniform(10.0), 0.0), 0u);
+
+    // A dangling piece: a face diagonal of one grid cell on the top face,
+    // hanging from a cube corner (length 0.47), goes at a target of 0.5 and
+    // stays at 0.4; the cube's own creases stay in both cases.
+    const VertexId corner = vertex_at(mesh, {0, 0, 1}), inner = vertex_at(mesh, {1.0 / 3, 1.0 / 3, 1});
+    ASSERT_TRUE(corner.valid() && inner.valid());
+    ASSERT_TRUE(mesh.find_edge(corner, inner).valid());
+    auto with_spur = all;
+    with_spur.push_back(corner < inner ? std::array{corner, inner} : std::array{inner, corner});
+    std::sort(with_spur.begin(), with_spur.end());
+    creases = with_spur;
+    EXPECT_EQ(features::prune_short_creases(mesh, creases, uniform(0.4), 1.0), 0u);
+    EXPECT_EQ(creases, with_spur);
+    EXPECT_EQ(features::prune_short_creases(mesh, creases, uniform(0.5), 1.0), 1u);
+    EXPECT_EQ(creases, all);
+
+    // The whole network within a box of diagonal sqrt(3) < target: dropped,
+    // and then segmentation finds a single region.
+    creases = all;
+    EXPECT_EQ(features::prune_short_creases(mesh, creases, uniform(2.0), 1.0), all.size());
+    EXPECT_TRUE(creases.empty());
+    EXPECT_EQ(features::region_count(features::segment_by_creases(boundary, creases)), 1);
+}
+
+TEST(AngleFeatures, ShortClosedLoopIsPruned) {
+    // The cylinder's rims are loops of length 2 pi r: dropped only when
+    // shorter than three targets.
+    const TetMesh mesh = with_layer(cylinder());
+    const auto boundary = features::outer_boundary(mesh);
+    const auto all = features::crease_edges(boundary, 40);
+    double rim = 0;  // both rims together
+    for (const auto& e : all) rim += (mesh.position(e[0]) - mesh.position(e[1])).norm();
+    rim /= 2;
+    auto creases = all;
+    EXPECT_EQ(features::prune_short_creases(mesh, creases, [&](const Vec3&) { return rim / 3.5; }, 1.0), 0u);
+    EXPECT_EQ(features::prune_short_creases(mesh, creases, [&](const Vec3&) { return rim / 2.5; }, 1.0), all.size());
 }
 
 TEST(Vsa, CubeHasSixRegions) {
