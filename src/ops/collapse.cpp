@@ -177,7 +177,7 @@ namespace {
 // Only edges of material tets are tested, as in check_placement. Returns
 // whether any tested placement passes.
 bool length_test_may_pass(const OpContext& ctx, const std::vector<TetId>& ball_a, int da,
-                          const std::vector<TetId>& ball_b, int db, VertexId a, VertexId b) {
+                          const std::vector<TetId>& ball_b, int db, VertexId a, VertexId b, double limit) {
     const TetMesh& mesh = ctx.mesh;
     const Vec3 pa = mesh.position(a), pb = mesh.position(b), mid = 0.5 * (pa + pb);
     bool midpoint = da == db, a_onto_b = da >= db, b_onto_a = db >= da;
@@ -187,8 +187,8 @@ bool length_test_may_pass(const OpContext& ctx, const std::vector<TetId>& ball_a
             for (VertexId w : mesh.vertices(t)) {
                 if (w == self || w == other) continue;
                 const Vec3& q = mesh.position(w);
-                if (midpoint && ctx.too_long_for_collapse(mid, q)) midpoint = false;
-                if (onto && ctx.too_long_for_collapse(end, q)) onto = false;
+                if (midpoint && ctx.too_long_for_collapse(mid, q, limit)) midpoint = false;
+                if (onto && ctx.too_long_for_collapse(end, q, limit)) onto = false;
             }
             if (!midpoint && !onto) return;
         }
@@ -208,7 +208,7 @@ bool length_test_may_pass(const OpContext& ctx, const std::vector<TetId>& ball_a
 // they never decide and are not evaluated.
 CollapseFailure check_placement(OpContext& ctx, const VertexStar& moving, const VertexStar& staying,
                                 const std::vector<TetId>& shell, const Vec3& p, bool both_move,
-                                const CollapseOptions& options, double quality_bound) {
+                                const CollapseOptions& options, double quality_bound, double limit) {
     TetMesh& mesh = ctx.mesh;
     const VertexId a = moving.v, b = staying.v;
     for (TetId t : moving.ball)
@@ -226,7 +226,7 @@ CollapseFailure check_placement(OpContext& ctx, const VertexStar& moving, const 
             for (std::size_t k = 0; k < s.labels.size() && k < 32; ++k)
                 if (s.labels[k] > 0) material |= 1u << k;
             for (const auto& n : s.neighbors)
-                if (n.w != other && (n.label_mask & material) && ctx.too_long_for_collapse(p, mesh.position(n.w))) return true;
+                if (n.w != other && (n.label_mask & material) && ctx.too_long_for_collapse(p, mesh.position(n.w), limit)) return true;
             return false;
         };
         if (too_long_ring(moving, b) || (both_move && too_long_ring(staying, a))) return CollapseFailure::EdgeTooLong;
@@ -278,7 +278,11 @@ CollapseFailure collapse_edge(OpContext& ctx, VertexId a, VertexId b, const Coll
     pb->v = b;
     mesh.vertex_ball(a, pa->ball);
     mesh.vertex_ball(b, pb->ball);
-    if (options.check_edge_length && !length_test_may_pass(ctx, pa->ball, da, pb->ball, db, a, b))
+    // Test 2's limit: the driver's, except next to feature curves and corners,
+    // where the paper's 4/3 stays (relaxed there, a free user curve on
+    // cgal_sphere kept a 7-degree tet between three of its chain vertices).
+    const double limit = std::min(da, db) >= dimension(VertexKind::Surface) ? ctx.collapse_length_limit : 4.0 / 3.0;
+    if (options.check_edge_length && !length_test_may_pass(ctx, pa->ball, da, pb->ball, db, a, b, limit))
         return CollapseFailure::EdgeTooLong;
     complete_star(mesh, *pa, ctx.tags);
     complete_star(mesh, *pb, ctx.tags);
@@ -342,7 +346,7 @@ CollapseFailure collapse_edge(OpContext& ctx, VertexId a, VertexId b, const Coll
     CollapseFailure first_failure = CollapseFailure::None;
     for (int k = 0; k < count; ++k) {
         const auto& [moving, staying, both_move, p] = placements[k];
-        const CollapseFailure f = check_placement(ctx, *moving, *staying, shell, p, both_move, options, quality_bound);
+        const CollapseFailure f = check_placement(ctx, *moving, *staying, shell, p, both_move, options, quality_bound, limit);
         if (f == CollapseFailure::None) {
             apply_cavity(mesh, ctx.plan);
             const VertexId gone = moving->v, kept = staying->v;

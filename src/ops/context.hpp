@@ -63,8 +63,8 @@ struct OpContext {
     /// The paper's thresholds: split above 4/3 l, collapse below 4/5 l.
     bool too_long(const Vec3& a, const Vec3& b) const { return (a - b).norm() > 4.0 / 3.0 * target_at(a, b); }
     bool too_short(const Vec3& a, const Vec3& b) const { return (a - b).norm() < 4.0 / 5.0 * target_at(a, b); }
-    bool too_long_for_collapse(const Vec3& a, const Vec3& b) const {
-        return (a - b).norm() > collapse_length_limit * target_at(a, b);
+    bool too_long_for_collapse(const Vec3& a, const Vec3& b, double limit) const {
+        return (a - b).norm() > limit * target_at(a, b);
     }
 };
 
