@@ -278,10 +278,14 @@ CollapseFailure collapse_edge(OpContext& ctx, VertexId a, VertexId b, const Coll
     pb->v = b;
     mesh.vertex_ball(a, pa->ball);
     mesh.vertex_ball(b, pb->ball);
-    // Test 2's limit: the driver's, except next to feature curves and corners,
-    // where the paper's 4/3 stays (relaxed there, a free user curve on
+    // Test 2's limit: the driver's for collapses that move a volume vertex or
+    // onto one; the paper's 4/3 where only interface vertices move, whose new
+    // edges shape the interface (relaxed there, a session 4 -> 2 -> 1 on
+    // hand.mesh ended 4.3 times farther from the input than the direct run)
+    // and next to feature curves and corners (a free user curve on
     // cgal_sphere kept a 7-degree tet between three of its chain vertices).
-    const double limit = std::min(da, db) >= dimension(VertexKind::Surface) ? ctx.collapse_length_limit : 4.0 / 3.0;
+    const int volume = dimension(VertexKind::Volume), surface = dimension(VertexKind::Surface);
+    const double limit = std::min(da, db) >= surface && std::max(da, db) == volume ? ctx.collapse_length_limit : 4.0 / 3.0;
     if (options.check_edge_length && !length_test_may_pass(ctx, pa->ball, da, pb->ball, db, a, b, limit))
         return CollapseFailure::EdgeTooLong;
     complete_star(mesh, *pa, ctx.tags);
