@@ -10,7 +10,7 @@ refinement: the edge midpoints, so the refined interfaces are exactly the input'
 tell apart; the issue's bound (half the target over the bounding-box diagonal) is only measurable
 where it is above the floor.
 
-  bench/hausdorff_floor.py IN.mesh            prints {"floor": ..., "diagonal": ...} as JSON
+  bench/hausdorff_floor.py IN.mesh [--meshcheck PATH]   prints {"floor": ..., "diagonal": ...}
 
 Python standard library only (Medit ASCII meshes, as the benchmark inputs and mavr's naive image
 meshes are); meshcheck runs as a subprocess with its own interpreter.
@@ -127,10 +127,13 @@ def measure(path, meshcheck=MESHCHECK, timeout=1800.0):
 
 
 def main(argv):
-    if len(argv) != 1:
+    meshcheck = MESHCHECK
+    if len(argv) == 3 and argv[1] == "--meshcheck":
+        meshcheck = argv[2]
+    elif len(argv) != 1:
         print(__doc__)
         return 2
-    print(json.dumps(measure(argv[0])))
+    print(json.dumps(measure(argv[0], meshcheck)))
     return 0
 
 

@@ -474,8 +474,13 @@ def main(argv):
             continue
         floor_info = None
         if not args.no_floor:
-            try:
-                floor_info = hausdorff_floor.measure(src, args.meshcheck, args.check_timeout)
+            try:  # in a child process: this one's size is every tool run's peak-memory floor
+                run = subprocess.run([sys.executable, hausdorff_floor.__file__, src, "--meshcheck",
+                                      args.meshcheck], capture_output=True, text=True,
+                                     timeout=args.check_timeout)
+                if run.returncode != 0:
+                    raise RuntimeError(run.stderr.strip()[-300:])
+                floor_info = json.loads(run.stdout.strip().splitlines()[-1])
             except (OSError, ValueError, RuntimeError, subprocess.TimeoutExpired) as e:
                 print(f"# {os.path.basename(path)}: no meshcheck floor: {e}", file=live, flush=True)
         for label, size in targets:
