@@ -1,7 +1,9 @@
 // Internal API of the feature pre-process (issue 5; Faraj et al. 2016,
 // section 4.8). The pieces, in the order the remesher runs them:
 //   outer_boundary        the facets between a material and an imaginary tet
-//   segment_by_angle      regions = facet components cut by crease edges
+//   crease_edges          edges whose facet normals differ by more than the angle
+//   prune_short_creases   pieces under the target length dropped
+//   segment_by_creases    regions = facet components cut by crease edges
 //   segment_vsa           regions = Variational Shape Approximation proxies
 //   label_imaginary_tets  imaginary critical edges split, then the facet
 //                         regions flooded into the imaginary tets (labels

@@ -92,11 +92,12 @@ bool boundary_link_condition(const VertexStar& sa, const VertexStar& sb) {
     // split in two by such a collapse while every condition here held).
     for (const auto& n : sa.neighbors)
         if (n.boundary_facets > 2 && VertexStar::count(n.label_mask) == 2) return false;
-    // Does star s have a facet of interface I on edge (s.v, c)? Also (s.v, c, d) for d = `third` when valid.
-    auto has_facet = [](const VertexStar& s, VertexId c, const Interface& I, VertexId third) {
+    // Does star s have a boundary facet on edge (s.v, c), of interface I
+    // (any interface when null), with third vertex `third` (any when invalid)?
+    auto has_facet = [](const VertexStar& s, VertexId c, const Interface* I, VertexId third) {
         for (std::size_t k = 0; k < s.boundary_link.size(); ++k) {
             const auto& e = s.boundary_link[k];
-            if (s.boundary_link_labels[k] != I || (e[0] != c && e[1] != c)) continue;
+            if ((I && s.boundary_link_labels[k] != *I) || (e[0] != c && e[1] != c)) continue;
             if (!third.valid() || e[0] == third || e[1] == third) return true;
         }
         return false;
@@ -108,15 +109,12 @@ bool boundary_link_condition(const VertexStar& sa, const VertexStar& sb) {
         // c = n.w: (a, b, c) must be a boundary facet (in the union of the
         // interfaces), and every interface of a facet on edge (b, c) that
         // also has a facet on (a, c) must have the facet (a, b, c).
-        bool facet = false;
-        for (const auto& e : sa.boundary_link)
-            if ((e[0] == sb.v && e[1] == n.w) || (e[1] == sb.v && e[0] == n.w)) facet = true;
-        if (!facet) return false;
+        if (!has_facet(sa, n.w, nullptr, sb.v)) return false;
         for (std::size_t k = 0; k < sb.boundary_link.size(); ++k) {
             const auto& e = sb.boundary_link[k];
             if (e[0] != n.w && e[1] != n.w) continue;
             const Interface& I = sb.boundary_link_labels[k];
-            if (has_facet(sa, n.w, I, VertexId{}) && !has_facet(sa, n.w, I, sb.v)) return false;
+            if (has_facet(sa, n.w, &I, VertexId{}) && !has_facet(sa, n.w, &I, sb.v)) return false;
         }
     }
     for (const auto& e : sa.boundary_link)

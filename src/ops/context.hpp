@@ -45,9 +45,10 @@ struct OpContext {
     VertexStar scratch[2];
     /// The cavity plan reused by the operations.
     CavityPlan plan;
-    /// Test 2 of a collapse: no new edge longer than this many local targets.
-    /// The paper's value is the split threshold, 4/3; the driver relaxes it
-    /// before the last iteration (remesher.cpp says why).
+    /// Test 2 of a collapse that moves or keeps a volume vertex: no new edge
+    /// longer than this many local targets (the driver sets it, remesher.cpp
+    /// says why; collapse.cpp keeps the paper's 4/3 between interface, feature
+    /// and corner vertices).
     double collapse_length_limit = 4.0 / 3.0;
 
     VertexKind kind(VertexId v) const { return kinds[v.index()]; }
