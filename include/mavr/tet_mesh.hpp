@@ -135,6 +135,12 @@ public:
     void set_vertex(TetId t, int i, VertexId v) { tet_vertices_[t.index()][i] = v; }
     /// Drops deleted elements, renumbering vertices and tets (order kept).
     void compact();
+    /// Drops deleted elements and renumbers the rest in space-filling-curve
+    /// order (vertices by the Morton code of their position, the dummy vertex
+    /// last; tets by their lowest new vertex), so that neighbours in the mesh
+    /// are near each other in memory. Returns, for every old vertex index, its
+    /// new id (invalid for deleted vertices). Deterministic.
+    std::vector<VertexId> renumber_spatially();
 
     // ---- topological queries -----------------------------------------------
     /// The tets around edge (a,b) in cyclic order, starting at `start`, which
@@ -194,6 +200,9 @@ public:
 
 private:
     std::uint32_t next_stamp() const;
+    /// Moves every alive element to its new index (vmap/tmap: old -> new,
+    /// UINT32_MAX for the deleted ones; the new indices are 0..n-1).
+    void apply_renumbering(const std::vector<std::uint32_t>& vmap, const std::vector<std::uint32_t>& tmap);
 
     std::vector<Vec3> positions_;
     std::vector<TetId> incident_;

@@ -309,32 +309,99 @@ void TetMesh::compact() {
         if (is_alive(VertexId(v))) vmap[v] = nv++;
     for (std::size_t t = 0; t < tet_capacity(); ++t)
         if (is_alive(TetId(t))) tmap[t] = nt++;
+    apply_renumbering(vmap, tmap);
+}
+
+namespace {
+
+/// The 3 x 21-bit Morton code (bit interleaving) of cell coordinates.
+std::uint64_t morton_code(std::uint32_t x, std::uint32_t y, std::uint32_t z) {
+    auto spread = [](std::uint64_t v) {
+        v &= 0x1fffff;
+        v = (v | v << 32) & 0x1f00000000ffffull;
+        v = (v | v << 16) & 0x1f0000ff0000ffull;
+        v = (v | v << 8) & 0x100f00f00f00f00full;
+        v = (v | v << 4) & 0x10c30c30c30c30c3ull;
+        v = (v | v << 2) & 0x1249249249249249ull;
+        return v;
+    };
+    return spread(x) | spread(y) << 1 | spread(z) << 2;
+}
+
+}  // namespace
+
+std::vector<VertexId> TetMesh::renumber_spatially() {
+    // Vertices by the Morton code of their cell in a 2^21 grid over the
+    // bounding box (ties: old order), the dummy vertex last.
+    Vec3 lo = Vec3::Constant(std::numeric_limits<double>::max()), hi = -lo;
+    for_each_vertex([&](VertexId v) {
+        if (is_dummy(v)) return;
+        lo = lo.cwiseMin(position(v));
+        hi = hi.cwiseMax(position(v));
+    });
+    const double extent = std::max((hi - lo).maxCoeff(), 1e-300);
+    const double scale = double((1u << 21) - 1) / extent;
+    std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed;
+    keyed.reserve(num_vertices());
+    for_each_vertex([&](VertexId v) {
+        std::uint64_t code = std::numeric_limits<std::uint64_t>::max();
+        if (!is_dummy(v)) {
+            const Vec3 c = ((position(v) - lo) * scale).cwiseMax(0.0);
+            code = morton_code(std::uint32_t(c.x()), std::uint32_t(c.y()), std::uint32_t(c.z()));
+        }
+        keyed.emplace_back(code, v.value);
+    });
+    std::sort(keyed.begin(), keyed.end());
+    std::vector<std::uint32_t> vmap(vertex_capacity(), kUnglued);
+    for (std::uint32_t i = 0; i < keyed.size(); ++i) vmap[keyed[i].second] = i;
+
+    // Tets by their lowest new vertex (ties: old order).
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> tets;
+    tets.reserve(num_tets());
+    for_each_tet([&](TetId t) {
+        std::uint32_t lowest = kUnglued;
+        for (VertexId v : vertices(t)) lowest = std::min(lowest, vmap[v.index()]);
+        tets.emplace_back(lowest, t.value);
+    });
+    std::sort(tets.begin(), tets.end());
+    std::vector<std::uint32_t> tmap(tet_capacity(), kUnglued);
+    for (std::uint32_t i = 0; i < tets.size(); ++i) tmap[tets[i].second] = i;
+
+    apply_renumbering(vmap, tmap);
+    std::vector<VertexId> result(vmap.size());
+    for (std::size_t v = 0; v < vmap.size(); ++v)
+        if (vmap[v] != kUnglued) result[v] = VertexId(vmap[v]);
+    return result;
+}
+
+void TetMesh::apply_renumbering(const std::vector<std::uint32_t>& vmap, const std::vector<std::uint32_t>& tmap) {
+    const std::size_t nv = num_vertices(), nt = num_tets();
+    std::vector<Vec3> positions(nv);
+    std::vector<TetId> incident(nv);
     for (std::size_t v = 0; v < vertex_capacity(); ++v) {
         if (vmap[v] == kUnglued) continue;
-        positions_[vmap[v]] = positions_[v];
-        incident_[vmap[v]] = TetId(tmap[incident_[v].index()]);
+        positions[vmap[v]] = positions_[v];
+        incident[vmap[v]] = TetId(tmap[incident_[v].index()]);
     }
+    std::vector<std::array<VertexId, 4>> tet_vertices(nt);
+    std::vector<std::array<std::uint32_t, 4>> adjacency(nt);
+    std::vector<Label> labels(nt);
     for (std::size_t t = 0; t < tet_capacity(); ++t) {
         if (tmap[t] == kUnglued) continue;
         auto tv = tet_vertices_[t];
         for (auto& v : tv) v = VertexId(vmap[v.index()]);
         auto adj = adjacency_[t];
         for (auto& a : adj) a = (tmap[a >> 2] << 2) | (a & 3u);
-        tet_vertices_[tmap[t]] = tv;
-        adjacency_[tmap[t]] = adj;
-        labels_[tmap[t]] = labels_[t];
+        tet_vertices[tmap[t]] = tv;
+        adjacency[tmap[t]] = adj;
+        labels[tmap[t]] = labels_[t];
     }
     dummy_ = dummy_.valid() && vmap[dummy_.index()] != kUnglued ? VertexId(vmap[dummy_.index()]) : VertexId{};
-    positions_.resize(nv);
-    incident_.resize(nv);
-    tet_vertices_.resize(nt);
-    adjacency_.resize(nt);
-    labels_.resize(nt);
-    positions_.shrink_to_fit();
-    incident_.shrink_to_fit();
-    tet_vertices_.shrink_to_fit();
-    adjacency_.shrink_to_fit();
-    labels_.shrink_to_fit();
+    positions_ = std::move(positions);
+    incident_ = std::move(incident);
+    tet_vertices_ = std::move(tet_vertices);
+    adjacency_ = std::move(adjacency);
+    labels_ = std::move(labels);
     free_vertices_.clear();
     free_tets_.clear();
     stamps_.clear();

@@ -54,6 +54,27 @@ struct EdgeCandidate {
 /// Splits the edges of material tets longer than 4/3 of their target, longest
 /// (relative to the target) first; the imaginary region is not refined
 /// (SplitOptions::require_material).
+/// Renumbers the mesh in space-filling-curve order, and with it what the
+/// driver keeps per vertex id (kinds, tagged feature edges, required
+/// corners). Splits append their vertices and tets at the end of the arrays
+/// and collapses leave holes, so after a pass neighbours in the mesh are far
+/// apart in memory. Renumbered after each split pass: hand.mesh at 0.5x
+/// (289k tets) 18.4 -> 14.4 s, t16 at 0.5x 13.8 -> 11.0 s; renumbered before
+/// the split pass, iteration 1 was slower than without (its splits scatter).
+void renumber_spatially(TetMesh& mesh, std::vector<VertexKind>& kinds, features::Prepared& features) {
+    const std::vector<VertexId> map = mesh.renumber_spatially();
+    std::vector<VertexKind> renumbered(mesh.vertex_capacity(), VertexKind::Corner);
+    for (std::size_t v = 0; v < map.size() && v < kinds.size(); ++v)
+        if (map[v].valid()) renumbered[map[v].index()] = kinds[v];
+    kinds = std::move(renumbered);
+    if (!features.tags.empty()) {
+        EdgeTags tags;
+        features.tags.for_each([&](VertexId a, VertexId b, std::int32_t id) { tags.set(map[a.index()], map[b.index()], id); });
+        features.tags = std::move(tags);
+    }
+    for (VertexId& c : features.corners) c = map[c.index()];
+}
+
 std::size_t split_long_edges(ops::OpContext& ctx, const RemeshOptions& options) {
     TetMesh& mesh = ctx.mesh;
     auto ratio = [&](VertexId a, VertexId b) {
@@ -585,6 +606,7 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
     for (int it = 1; it <= options.iterations; ++it) {
         const auto start = Clock::now();
         const std::size_t splits = split_long_edges(ctx, options);
+        renumber_spatially(mesh, kinds, feature_prep);  // after the splits: their new vertices are scattered
         const std::size_t collapses = collapse_short_edges(ctx, summary.collapse_attempts);
         const std::size_t flips = flip_pass(ctx, kFlipThreshold, options);
         const std::size_t moves = smooth_pass(ctx) + fit_interfaces_to_samples(ctx);
@@ -602,8 +624,8 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
         record("slivers", s.rounds, s.splits, s.collapses, s.flips, s.moves, start);
     }
 
-    // (no compact(): to_mesh_data numbers densely anyway, and the feature
-    // export below needs the remesher's vertex ids)
+    // (to_mesh_data numbers densely; the feature export below needs the
+    // remesher's vertex ids)
     std::vector<std::uint32_t> vertex_map;
     result.mesh = mesh.to_mesh_data({.keep_background = output.keep_imaginary, .vertex_map = &vertex_map});
     if (options.features.active()) {

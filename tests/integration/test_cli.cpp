@@ -8,12 +8,16 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <set>
 #include <sstream>
 #include <string>
+#include <vector>
 
 namespace fs = std::filesystem;
 
@@ -124,6 +128,31 @@ TEST(RemeshCli, SameInputSameOutputByteForByte) {
     EXPECT_EQ(slurp(dir / "a.mesh"), slurp(dir / "b.mesh"));
 }
 
+/// The faces between two different labels (the outside, label 0, included),
+/// each as its sorted corner coordinates with the sorted label pair.
+static std::set<std::array<double, 11>> interface_triangles(const mavr::MeshData& m) {
+    std::map<std::array<std::uint32_t, 3>, std::vector<mavr::Label>> faces;
+    for (std::size_t t = 0; t < m.tets.size(); ++t)
+        for (int i = 0; i < 4; ++i) {
+            std::array<std::uint32_t, 3> f{};
+            for (int k = 0, j = 0; k < 4; ++k)
+                if (k != i) f[j++] = m.tets[t][k];
+            std::sort(f.begin(), f.end());
+            faces[f].push_back(m.tet_labels[t]);
+        }
+    std::set<std::array<double, 11>> out;
+    for (auto& [f, labels] : faces) {
+        if (labels.size() == 1) labels.push_back(0);
+        if (labels[0] == labels[1]) continue;
+        std::array<std::array<double, 3>, 3> p{};
+        for (int k = 0; k < 3; ++k) p[k] = {m.points[f[k]].x(), m.points[f[k]].y(), m.points[f[k]].z()};
+        std::sort(p.begin(), p.end());
+        out.insert({p[0][0], p[0][1], p[0][2], p[1][0], p[1][1], p[1][2], p[2][0], p[2][1], p[2][2],
+                    double(std::min(labels[0], labels[1])), double(std::max(labels[0], labels[1]))});
+    }
+    return out;
+}
+
 TEST(RemeshCli, ProtectBoundariesKeepsEveryInterfaceFacet) {
     REQUIRE_SHARED();
     const fs::path dir = temp_dir();
@@ -132,7 +161,10 @@ TEST(RemeshCli, ProtectBoundariesKeepsEveryInterfaceFacet) {
     ASSERT_EQ(run(kMavr + " remesh " + in + " -o " + out + " --size-rel 1 --protect-boundaries -q").status, 0);
     const auto verdict = meshcheck("compare " + in + " " + out);
     EXPECT_TRUE(verdict["topology_preserved"].get<bool>());
-    EXPECT_LT(verdict["hausdorff_rel_max"].get<double>(), 1e-3);  // interfaces frozen
+    // Interfaces frozen: the same interface triangles, at the same coordinates
+    // (meshcheck's Hausdorff distance cannot show it: it samples random
+    // points on both sides, 6.7e-3 of the diagonal between exact copies here).
+    EXPECT_EQ(interface_triangles(mavr::read_mesh(out)), interface_triangles(mavr::read_mesh(in)));
 }
 
 // ---- info agrees with meshcheck ---------------------------------------------

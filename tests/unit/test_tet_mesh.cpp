@@ -2,6 +2,7 @@
 // every topological query, validation and compaction, on hand-made
 // configurations.
 #include <mavr/predicates.hpp>
+#include <mavr/quality.hpp>
 #include <mavr/tet_mesh.hpp>
 
 #include "support/configurations.hpp"
@@ -212,6 +213,49 @@ TEST(TetMesh, EditingAndCompaction) {
     m.compact();
     EXPECT_EQ(m.vertex_capacity(), 9u);
     EXPECT_TRUE(m.validate().ok()) << m.validate().summary();
+}
+
+TEST(TetMesh, SpatialRenumberingKeepsTheMeshAndMapsEveryVertex) {
+    TetMesh m = TetMesh::from_mesh_data(two_material_box(3, 7));
+    // a hole in each array: a removed vertex and tet slots reused later
+    const VertexId extra = m.add_vertex(Vec3(9, 9, 9));
+    m.remove_vertex(extra);
+    const MeshData before = m.to_mesh_data();
+    std::vector<Vec3> old_positions(m.vertex_capacity());
+    for (std::size_t v = 0; v < old_positions.size(); ++v) old_positions[v] = m.position(VertexId(v));
+    const VertexId old_dummy = m.dummy_vertex();
+    const std::size_t tets = m.num_tets(), vertices = m.num_vertices();
+
+    const std::vector<VertexId> map = m.renumber_spatially();
+    EXPECT_TRUE(m.validate().ok()) << m.validate().summary();
+    EXPECT_EQ(m.num_tets(), tets);
+    EXPECT_EQ(m.num_vertices(), vertices);
+    EXPECT_EQ(m.vertex_capacity(), vertices);  // the holes are gone
+    ASSERT_EQ(map.size(), old_positions.size());
+    EXPECT_FALSE(map[extra.index()].valid());
+    EXPECT_EQ(map[old_dummy.index()], m.dummy_vertex());
+    EXPECT_EQ(m.dummy_vertex().index(), vertices - 1);  // the dummy vertex last
+    std::set<std::uint32_t> images;
+    for (std::size_t v = 0; v < map.size(); ++v) {
+        if (!map[v].valid()) continue;
+        images.insert(map[v].value);
+        if (VertexId(v) != old_dummy) EXPECT_EQ(m.position(map[v]), old_positions[v]);
+    }
+    EXPECT_EQ(images.size(), vertices);  // a bijection onto 0..n-1
+    // the same labeled complex: equal signature and label volumes
+    const MeshData after = m.to_mesh_data();
+    EXPECT_EQ(topology_signature(after), topology_signature(before));
+    auto volume = [](const MeshData& d, Label l) {
+        double sum = 0;
+        for (std::size_t t = 0; t < d.tets.size(); ++t)
+            if (d.tet_labels[t] == l)
+                sum += signed_volume(d.points[d.tets[t][0]], d.points[d.tets[t][1]], d.points[d.tets[t][2]], d.points[d.tets[t][3]]);
+        return sum;
+    };
+    EXPECT_NEAR(volume(after, 3), volume(before, 3), 1e-12);
+    EXPECT_NEAR(volume(after, 7), volume(before, 7), 1e-12);
+    // vertices now in Morton order: the first vertex is the box's lowest corner
+    EXPECT_EQ(m.position(VertexId(0u)), Vec3(0, 0, 0));
 }
 
 TEST(TetMesh, ValidateNamesBrokenAdjacency) {
