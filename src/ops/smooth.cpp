@@ -137,4 +137,68 @@ SmoothResult smooth_vertex(OpContext& ctx, VertexId v, VertexStar& star, MoveAcc
     return try_move(ctx, star, *target, acceptance) ? SmoothResult::Moved : SmoothResult::Rejected;
 }
 
+bool optimize_vertex(OpContext& ctx, VertexId v, VertexStar& star) {
+    TetMesh& mesh = ctx.mesh;
+    const VertexKind kind = ctx.kind(v);
+    if ((kind != VertexKind::Volume && kind != VertexKind::Surface) || mesh.is_dummy(v)) return false;
+    build_star(mesh, v, star, ctx.tags);
+    if (kind == VertexKind::Surface && star.labels.size() != 2) return false;
+    for (TetId t : star.ball)
+        if (!ctx.editable(t)) return false;
+    const Vec3 x = mesh.position(v);
+    // The material tets of the ball with v's local index, their qualities and
+    // the mean edge length of the ball.
+    struct Entry { std::array<Vec3, 4> c; int i; double q; };
+    std::vector<Entry> tets;
+    double worst = 1.0, edge_sum = 0;
+    int edges = 0;
+    for (TetId t : star.ball) {
+        if (mesh.label(t) <= 0) continue;
+        Entry e{mesh.corners(t), mesh.local_index(t, v), 0.0};
+        e.q = min_sin_dihedral(e.c);
+        worst = std::min(worst, e.q);
+        for (int k = 0; k < 4; ++k)
+            if (k != e.i) {
+                edge_sum += (e.c[k] - x).norm();
+                ++edges;
+            }
+        tets.push_back(e);
+    }
+    if (tets.empty() || edges == 0) return false;
+    const double mean_edge = edge_sum / edges;
+    // Direction: the sum of the unit gradients of the active tets (within
+    // 0.01 of the worst), by central differences.
+    const double h = 1e-4 * mean_edge;
+    Vec3 direction = Vec3::Zero();
+    for (auto& e : tets) {
+        if (e.q > worst + 0.01) continue;
+        Vec3 g;
+        for (int a = 0; a < 3; ++a) {
+            auto c = e.c;
+            c[e.i][a] = x[a] + h;
+            const double up = min_sin_dihedral(c);
+            c[e.i][a] = x[a] - h;
+            g[a] = (up - min_sin_dihedral(c)) / (2 * h);
+        }
+        if (const double n = g.norm(); n > 0) direction += g / n;
+    }
+    Vec3 normal = Vec3::Zero();
+    if (kind == VertexKind::Surface) {
+        normal = interface_normal(mesh, star);
+        direction -= direction.dot(normal) * normal;
+    }
+    if (!(direction.norm() > 1e-12)) return false;
+    direction.normalize();
+    for (double step : {0.2, 0.1, 0.05, 0.02}) {
+        Vec3 target = x + step * mean_edge * direction;
+        if (kind == VertexKind::Surface) target = project_on_interface(ctx, star, target);
+        const double q = ball_quality(mesh, star, target);
+        if (q > worst + ctx.quality.flip_gain) {
+            mesh.set_position(v, target);
+            return true;
+        }
+    }
+    return false;
+}
+
 }  // namespace mavr::ops

@@ -117,6 +117,7 @@ bool try_moves(OpContext& ctx, TetId t, VertexStar& star) {
         const VertexKind kind = ctx.kind(v);
         if (kind == VertexKind::Corner || kind == VertexKind::Feature) continue;
         if (ops::smooth_vertex(ctx, v, star, ops::MoveAcceptance::Improving) == ops::SmoothResult::Moved) return true;
+        if (ops::optimize_vertex(ctx, v, star)) return true;
         build_star(mesh, v, star, ctx.tags);
         if (std::any_of(star.ball.begin(), star.ball.end(), [&](TetId u) { return !ctx.editable(u); })) continue;
         const auto& f = kTetFace[i];
@@ -143,24 +144,50 @@ SliverStats remove_slivers(OpContext& ctx, double min_angle_degrees, bool bounda
     SliverStats stats;
     VertexStar star;
     std::vector<TetId> shell;
-    constexpr int kMaxRounds = 10;
+    std::vector<VertexId> ring;
+    // Rounds until none improves anything. After the first, only the tets
+    // with a vertex near a change are looked at again: every operation here
+    // changes tets that contain a vertex of the tet it fixed or a neighbour
+    // of one (edge removal: tets on a or b; face flips: two of its vertices;
+    // interface flips: the new edge's ends, neighbours of a; collapses: the
+    // survivor's ball; splits: tets on a or b; moves: the moved vertex's
+    // ball), so the others are as they were and fail as they did.
+    constexpr int kMaxRounds = 100;
+    std::vector<std::uint32_t> dirty;  // round in which a vertex was last near a change
+    auto near_change = [&](TetId t, int round) {
+        if (round == 1) return true;
+        for (VertexId v : mesh.vertices(t))
+            if (v.index() < dirty.size() && dirty[v.index()] == std::uint32_t(round - 1)) return true;
+        return false;
+    };
     for (int round = 1; round <= kMaxRounds; ++round) {
         std::vector<std::pair<double, TetId>> bad;  // worst first: a fix around one tet can spoil its neighbours
         mesh.for_each_tet([&](TetId t) {
-            if (!ctx.is_material(t)) return;
+            if (!ctx.is_material(t) || !near_change(t, round)) return;
             if (const double angle = min_angle_of(mesh, t); angle < min_angle_degrees) bad.push_back({angle, t});
         });
-        stats.remaining = bad.size();
         if (bad.empty()) break;
         std::sort(bad.begin(), bad.end());
         stats.rounds = round;
         std::size_t improved = 0;
         for (const auto& [angle, t] : bad) {
             if (!mesh.is_alive(t) || mesh.is_dummy(t) || min_angle_of(mesh, t) >= min_angle_degrees) continue;
-            if (try_flips(ctx, t, boundary_flips)) { ++stats.flips; ++improved; continue; }
-            if (try_collapse(ctx, t)) { ++stats.collapses; ++improved; continue; }
-            if (try_split(ctx, t, star, shell)) { ++stats.splits; ++improved; continue; }
-            if (try_moves(ctx, t, star)) { ++stats.moves; ++improved; }
+            const std::array<VertexId, 4> corners = mesh.vertices(t);
+            bool done = true;
+            if (try_flips(ctx, t, boundary_flips)) ++stats.flips;
+            else if (try_collapse(ctx, t)) ++stats.collapses;
+            else if (try_split(ctx, t, star, shell)) ++stats.splits;
+            else if (try_moves(ctx, t, star)) ++stats.moves;
+            else done = false;
+            if (!done) continue;
+            ++improved;
+            if (dirty.size() < mesh.vertex_capacity()) dirty.resize(mesh.vertex_capacity(), 0);
+            for (VertexId v : corners) {
+                if (!mesh.is_alive(v)) continue;
+                dirty[v.index()] = std::uint32_t(round);
+                mesh.vertex_neighbors(v, ring);
+                for (VertexId w : ring) dirty[w.index()] = std::uint32_t(round);
+            }
         }
         if (improved == 0) break;
     }

@@ -9,7 +9,13 @@
 //     three chain vertices) a quality-mode flip of one of its interface
 //     edges (ops/boundary_flip.hpp), unless the boundaries are protected,
 // and, when no topological operation helps, a quality-improving move of its
-// vertices. Rounds repeat until a round improves nothing.
+// vertices: the smoothing target, then the gradient of the worst tets of the
+// vertex's ball (ops::optimize_vertex), then away from the opposite face.
+// Rounds repeat until a round improves nothing (after the first, only near
+// the previous round's changes). With the gradient moves and rounds until
+// convergence (instead of 10) the minimum went from 25-28 to 30.0 degrees on
+// hand, t16 and cleaver_spheres at 1x; `--sliver-angle 35` gives 34.4-34.7
+// on hand and t16 for about 1.2 points fewer edges within [4/5, 4/3] l.
 #pragma once
 
 #include "ops/context.hpp"

@@ -3,6 +3,7 @@
 // orientation) and its topological signature compared with the one before.
 #include "geometry/closest_point.hpp"
 #include "geometry/mls.hpp"
+#include "geometry/tet_shape.hpp"
 #include "ops/boundary_flip.hpp"
 #include "ops/collapse.hpp"
 #include "ops/flip.hpp"
@@ -572,6 +573,51 @@ TEST(Smooth, VolumeVertexMovesToImproveAndSurfaceStaysOnItsPlane) {
     EXPECT_EQ(ops::smooth_vertex(f.ctx, s, star), ops::SmoothResult::Moved);
     EXPECT_NEAR(f.mesh.position(s).x(), 2.0, 1e-12);  // tangential: stays on the plane
     f.expect_valid_and_same_topology();
+}
+
+/// The worst minimum dihedral sine of the material tets around v.
+static double ball_worst(const TetMesh& mesh, VertexId v) {
+    std::vector<TetId> ball;
+    mesh.vertex_ball(v, ball);
+    double worst = 1.0;
+    for (TetId t : ball)
+        if (mesh.label(t) > 0) worst = std::min(worst, min_sin_dihedral(mesh.corners(t)));
+    return worst;
+}
+
+TEST(Smooth, OptimizeRaisesTheWorstTetOfTheBallAndKeepsSurfacesOnTheirPlane) {
+    MeshData d = cube_grid(4, [](int i, int, int) { return i < 2 ? 1 : 2; });
+    const std::uint32_t si = 2 + 5 * (2 + 5 * 2), vi = 1 + 5 * (1 + 5 * 2);
+    d.points[si] += Vec3(0.0, 0.45, 0.4);   // interface vertex (2,2,2), pushed along its plane x = 2
+    d.points[vi] += Vec3(0.42, 0.38, 0.1);  // volume vertex (1,1,2), near a face of its ball
+    Fixture f(d);
+    VertexStar star;
+    const VertexId s(si), v(vi);
+    ASSERT_EQ(f.ctx.kind(s), VertexKind::Surface);
+    ASSERT_EQ(f.ctx.kind(v), VertexKind::Volume);
+    for (VertexId x : {v, s}) {
+        const double before = ball_worst(f.mesh, x);
+        ASSERT_TRUE(ops::optimize_vertex(f.ctx, x, star));
+        EXPECT_GT(ball_worst(f.mesh, x), before);
+        f.expect_valid_and_same_topology();
+    }
+    EXPECT_NEAR(f.mesh.position(s).x(), 2.0, 1e-12);
+    // Repeated, it converges: a move is kept only while it improves strictly.
+    int moves = 0;
+    while (moves < 200 && ops::optimize_vertex(f.ctx, v, star)) ++moves;
+    EXPECT_LT(moves, 200);
+    f.expect_valid_and_same_topology();
+}
+
+TEST(Smooth, OptimizeLeavesCornersAlone) {
+    // eight materials meeting at the centre of a 2x2x2 grid: a 0-junction
+    Fixture f(cube_grid(2, [](int i, int j, int k) { return 1 + i + 2 * j + 4 * k; }));
+    VertexStar star;
+    const VertexId corner = vertex_at(f.mesh, Vec3(1, 1, 1));
+    ASSERT_EQ(f.ctx.kind(corner), VertexKind::Corner);
+    const Vec3 before = f.mesh.position(corner);
+    EXPECT_FALSE(ops::optimize_vertex(f.ctx, corner, star));
+    EXPECT_EQ(f.mesh.position(corner), before);
 }
 
 // ---- property test ---------------------------------------------------------
