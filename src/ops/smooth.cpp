@@ -88,16 +88,33 @@ std::optional<Vec3> surface_target(const OpContext& ctx, const VertexStar& star)
     return project_on_interface(ctx, star, x + d - d.dot(n) * n);
 }
 
+// Half the centroid of the neighbours (Laplacian), half the mean of the
+// points each neighbour q would put v at to make their edge as long as its
+// target: q + l(v, q) (v - q) / |v - q|. The Laplacian alone pulls a vertex
+// towards its farther (coarser) neighbours, so with a varying size the fine
+// side's edges come out long; the second half follows the sizing field.
+// Within [4/5, 4/3] of the local target with half and half, against the
+// Laplacian alone: hand graded (l_V = 8 l_B, gradation 1.5) 82.5 -> 84.6%,
+// t16 graded 82.8 -> 83.8%, cleaver_spheres graded 80.3 -> 81.4%, uniform
+// hand 1x 88.2 -> 88.9%, cgal_sphere 89.1 -> 90.2%, tinyBoxt 89.8 -> 90.8%,
+// the minimum dihedral angle unchanged; all the way to the length points,
+// a point more, but hand's minimum fell from 30.0 to 25.9.
 std::optional<Vec3> volume_target(const OpContext& ctx, const VertexStar& star) {
-    Vec3 sum = Vec3::Zero();
+    constexpr double kLengthWeight = 0.5;
+    const Vec3& x = ctx.mesh.position(star.v);
+    Vec3 centroid = Vec3::Zero(), length_points = Vec3::Zero();
     int count = 0;
-    for (const auto& n : star.neighbors)
-        if (!ctx.mesh.is_dummy(n.w)) {
-            sum += ctx.mesh.position(n.w);
-            ++count;
-        }
+    for (const auto& n : star.neighbors) {
+        if (ctx.mesh.is_dummy(n.w)) continue;
+        const Vec3& q = ctx.mesh.position(n.w);
+        const Vec3 d = x - q;
+        const double len = d.norm();
+        centroid += q;
+        length_points += len > 0 ? Vec3(q + ctx.target_at(x, q) / len * d) : x;
+        ++count;
+    }
     if (count == 0) return std::nullopt;
-    return sum / count;
+    return ((1 - kLengthWeight) * centroid + kLengthWeight * length_points) / count;
 }
 
 }  // namespace

@@ -4,7 +4,8 @@
 //   surface vertices: tangential Laplacian over the one-ring neighbours that
 //     meet the similarity or inclusion condition (same 2-junction), then MLS
 //     projection on that 2-junction's model;
-//   volume vertices: Laplacian over all neighbours.
+//   volume vertices: half the Laplacian over all neighbours, half the
+//     positions that would give each neighbour edge its target length.
 // Each move is checked: no tet may invert (exact), and the local minimum
 // quality may drop only while it stays acceptable; otherwise the step is
 // halved (twice) before the vertex is left where it is.

@@ -575,6 +575,19 @@ TEST(Smooth, VolumeVertexMovesToImproveAndSurfaceStaysOnItsPlane) {
     f.expect_valid_and_same_topology();
 }
 
+TEST(Smooth, VolumeVertexFollowsTheSizingField) {
+    // On a regular grid the Laplacian keeps the centre vertex where it is;
+    // with a target growing along x the vertex moves towards the fine side.
+    Fixture f(cube_grid(2, [](int, int, int) { return 1; }));
+    f.ctx.target = [](const Vec3& p) { return 0.6 + 0.3 * p.x(); };
+    VertexStar star;
+    const VertexId v = vertex_at(f.mesh, Vec3(1, 1, 1));
+    ASSERT_EQ(f.ctx.kind(v), VertexKind::Volume);
+    EXPECT_EQ(ops::smooth_vertex(f.ctx, v, star), ops::SmoothResult::Moved);
+    EXPECT_LT(f.mesh.position(v).x(), 1.0 - 1e-3);
+    f.expect_valid_and_same_topology();
+}
+
 /// The worst minimum dihedral sine of the material tets around v.
 static double ball_worst(const TetMesh& mesh, VertexId v) {
     std::vector<TetId> ball;
