@@ -18,6 +18,7 @@
 #include <numeric>
 #include <span>
 #include <tuple>
+#include <type_traits>
 
 namespace mavr {
 
@@ -375,33 +376,27 @@ std::vector<VertexId> TetMesh::renumber_spatially() {
 }
 
 void TetMesh::apply_renumbering(const std::vector<std::uint32_t>& vmap, const std::vector<std::uint32_t>& tmap) {
+    // One array at a time, each moved into a new one that replaces it: the
+    // peak is the mesh plus its largest array, not two meshes.
     const std::size_t nv = num_vertices(), nt = num_tets();
-    std::vector<Vec3> positions(nv);
-    std::vector<TetId> incident(nv);
-    for (std::size_t v = 0; v < vertex_capacity(); ++v) {
-        if (vmap[v] == kUnglued) continue;
-        positions[vmap[v]] = positions_[v];
-        incident[vmap[v]] = TetId(tmap[incident_[v].index()]);
-    }
-    std::vector<std::array<VertexId, 4>> tet_vertices(nt);
-    std::vector<std::array<std::uint32_t, 4>> adjacency(nt);
-    std::vector<Label> labels(nt);
-    for (std::size_t t = 0; t < tet_capacity(); ++t) {
-        if (tmap[t] == kUnglued) continue;
-        auto tv = tet_vertices_[t];
+    auto renumbered = [](auto& array, std::size_t n, const std::vector<std::uint32_t>& map, auto&& value) {
+        std::remove_reference_t<decltype(array)> out(n);
+        for (std::size_t i = 0; i < map.size(); ++i)
+            if (map[i] != kUnglued) out[map[i]] = value(array[i]);
+        array = std::move(out);
+    };
+    renumbered(positions_, nv, vmap, [](const Vec3& p) { return p; });
+    renumbered(incident_, nv, vmap, [&](TetId t) { return TetId(tmap[t.index()]); });
+    renumbered(tet_vertices_, nt, tmap, [&](std::array<VertexId, 4> tv) {
         for (auto& v : tv) v = VertexId(vmap[v.index()]);
-        auto adj = adjacency_[t];
+        return tv;
+    });
+    renumbered(adjacency_, nt, tmap, [&](std::array<std::uint32_t, 4> adj) {
         for (auto& a : adj) a = (tmap[a >> 2] << 2) | (a & 3u);
-        tet_vertices[tmap[t]] = tv;
-        adjacency[tmap[t]] = adj;
-        labels[tmap[t]] = labels_[t];
-    }
+        return adj;
+    });
+    renumbered(labels_, nt, tmap, [](Label l) { return l; });
     dummy_ = dummy_.valid() && vmap[dummy_.index()] != kUnglued ? VertexId(vmap[dummy_.index()]) : VertexId{};
-    positions_ = std::move(positions);
-    incident_ = std::move(incident);
-    tet_vertices_ = std::move(tet_vertices);
-    adjacency_ = std::move(adjacency);
-    labels_ = std::move(labels);
     free_vertices_.clear();
     free_tets_.clear();
     stamps_.clear();
