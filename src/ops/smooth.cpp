@@ -89,32 +89,48 @@ std::optional<Vec3> surface_target(const OpContext& ctx, const VertexStar& star)
 }
 
 // Half the centroid of the neighbours (Laplacian), half the mean of the
-// points each neighbour q would put v at to make their edge as long as its
-// target: q + l(v, q) (v - q) / |v - q|. The Laplacian alone pulls a vertex
-// towards its farther (coarser) neighbours, so with a varying size the fine
-// side's edges come out long; the second half follows the sizing field.
+// points each neighbour q would put v at to make their edge as long as the
+// field asks, relative to the others: q + s l(v, q) (v - q) / |v - q|, s
+// scaling the targets to the ball's mean edge length. The Laplacian alone
+// pulls a vertex towards its farther (coarser) neighbours, so with a varying
+// size the fine side's edges come out long; the second half follows the
+// field's variation (and evens out the lengths around v), not its level,
+// which the splits and collapses set (with the absolute target lengths,
+// coarsening quadDomainCube to 8 voxels kept 5360 tets instead of 932, and a
+// session 4, 2, 1 on hand.mesh ended 4.5 times farther from the input).
 // Within [4/5, 4/3] of the local target with half and half, against the
 // Laplacian alone: hand graded (l_V = 8 l_B, gradation 1.5) 82.5 -> 84.6%,
-// t16 graded 82.8 -> 83.8%, cleaver_spheres graded 80.3 -> 81.4%, uniform
-// hand 1x 88.2 -> 88.9%, cgal_sphere 89.1 -> 90.2%, tinyBoxt 89.8 -> 90.8%,
-// the minimum dihedral angle unchanged; all the way to the length points,
-// a point more, but hand's minimum fell from 30.0 to 25.9.
+// uniform hand 1x 88.2 -> 89.0%, cgal_sphere 89.1 -> 90.4%, tinyBoxt
+// 89.8 -> 90.9%, the minimum dihedral angle unchanged; all the way to the
+// length points, a point more, but hand's minimum fell from 30.0 to 25.9.
 std::optional<Vec3> volume_target(const OpContext& ctx, const VertexStar& star) {
     constexpr double kLengthWeight = 0.5;
     const Vec3& x = ctx.mesh.position(star.v);
-    Vec3 centroid = Vec3::Zero(), length_points = Vec3::Zero();
+    Vec3 centroid = Vec3::Zero();
+    double length_sum = 0, target_sum = 0;
     int count = 0;
+    for (const auto& n : star.neighbors) {
+        if (ctx.mesh.is_dummy(n.w)) continue;
+        const Vec3& q = ctx.mesh.position(n.w);
+        centroid += q;
+        length_sum += (x - q).norm();
+        target_sum += ctx.target_at(x, q);
+        ++count;
+    }
+    if (count == 0) return std::nullopt;
+    centroid /= count;
+    if (!(target_sum > 0) || !(length_sum > 0)) return centroid;
+    // The lengths the field asks for, scaled to the ball's mean edge length.
+    const double scale = length_sum / target_sum;
+    Vec3 length_points = Vec3::Zero();
     for (const auto& n : star.neighbors) {
         if (ctx.mesh.is_dummy(n.w)) continue;
         const Vec3& q = ctx.mesh.position(n.w);
         const Vec3 d = x - q;
         const double len = d.norm();
-        centroid += q;
-        length_points += len > 0 ? Vec3(q + ctx.target_at(x, q) / len * d) : x;
-        ++count;
+        length_points += len > 0 ? Vec3(q + scale * ctx.target_at(x, q) / len * d) : x;
     }
-    if (count == 0) return std::nullopt;
-    return ((1 - kLengthWeight) * centroid + kLengthWeight * length_points) / count;
+    return (1 - kLengthWeight) * centroid + kLengthWeight * length_points / count;
 }
 
 }  // namespace

@@ -588,6 +588,23 @@ TEST(Smooth, VolumeVertexFollowsTheSizingField) {
     f.expect_valid_and_same_topology();
 }
 
+TEST(Smooth, VolumeMoveDependsOnTheFieldsVariationNotItsLevel) {
+    // The same perturbed vertex smoothed under a uniform target of 1 and of
+    // 10 ends at the same place (the level is the splits' and collapses').
+    MeshData d = cube_grid(2, [](int, int, int) { return 1; });
+    d.points[1 + 3 * (1 + 3 * 1)] += Vec3(0.2, -0.15, 0.1);
+    Vec3 moved[2];
+    for (int k = 0; k < 2; ++k) {
+        Fixture f(d, k == 0 ? 1.0 : 10.0);
+        VertexStar star;
+        const VertexId v(1u + 3u * (1u + 3u * 1u));
+        ASSERT_EQ(ops::smooth_vertex(f.ctx, v, star), ops::SmoothResult::Moved);
+        moved[k] = f.mesh.position(v);
+        f.expect_valid_and_same_topology();
+    }
+    EXPECT_LT((moved[0] - moved[1]).norm(), 1e-12);
+}
+
 /// The worst minimum dihedral sine of the material tets around v.
 static double ball_worst(const TetMesh& mesh, VertexId v) {
     std::vector<TetId> ball;
