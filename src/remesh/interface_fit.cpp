@@ -2,12 +2,8 @@
 
 #include "geometry/feature_curves.hpp"
 #include "geometry/mls.hpp"
+#include "geometry/triangle_tree.hpp"
 #include "ops/smooth.hpp"
-
-#include <CGAL/AABB_traits.h>
-#include <CGAL/AABB_tree.h>
-#include <CGAL/AABB_triangle_primitive.h>
-#include <CGAL/Simple_cartesian.h>
 
 #include <algorithm>
 #include <cmath>
@@ -19,13 +15,12 @@ namespace mavr {
 
 namespace {
 
-using K = CGAL::Simple_cartesian<double>;
-using Triangle = K::Triangle_3;
-using Primitive = CGAL::AABB_triangle_primitive<K, std::vector<Triangle>::const_iterator>;
-using Tree = CGAL::AABB_tree<CGAL::AABB_traits<K, Primitive>>;
+using K = detail::TreeKernel;
+using Triangle = detail::TreeTriangle;
+using Tree = detail::TriangleTree;
 
-K::Point_3 point(const Vec3& p) { return {p.x(), p.y(), p.z()}; }
-Vec3 vec(const K::Point_3& p) { return {p.x(), p.y(), p.z()}; }
+K::Point_3 point(const Vec3& p) { return detail::tree_point(p); }
+Vec3 vec(const K::Point_3& p) { return detail::from_tree_point(p); }
 
 /// The mesh's interface facets of one pair of labels.
 struct InterfaceFacets {

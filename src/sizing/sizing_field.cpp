@@ -1,13 +1,10 @@
 // The sizing grid: node labels by rasterising the reference's material tets,
 // the distance field with CGAL's AABB tree, the user fields, the minimum, the
 // gradation bound. See include/mavr/sizing.hpp.
+#include "geometry/triangle_tree.hpp"
+
 #include <mavr/sizing.hpp>
 #include <mavr/tet_mesh.hpp>
-
-#include <CGAL/AABB_traits.h>
-#include <CGAL/AABB_tree.h>
-#include <CGAL/AABB_triangle_primitive.h>
-#include <CGAL/Simple_cartesian.h>
 
 #include <Eigen/Dense>
 #include <fmt/format.h>
@@ -162,10 +159,9 @@ double mean_edge_length(const TetMesh& mesh) {
 /// facet is also a neighbour's, which holds except near the medial axis,
 /// where it can only overestimate by a fraction of a cell.
 std::vector<double> distances(const GridGeometry& g, const std::vector<std::array<Vec3, 3>>& facets) {
-    using K = CGAL::Simple_cartesian<double>;
-    using Triangle = K::Triangle_3;
-    using Primitive = CGAL::AABB_triangle_primitive<K, std::vector<Triangle>::const_iterator>;
-    using Tree = CGAL::AABB_tree<CGAL::AABB_traits<K, Primitive>>;
+    using K = detail::TreeKernel;
+    using Triangle = detail::TreeTriangle;
+    using Tree = detail::TriangleTree;
     std::vector<Triangle> triangles;
     triangles.reserve(facets.size());
     for (const auto& f : facets) {
