@@ -185,8 +185,8 @@ bool length_test_may_pass(const OpContext& ctx, const std::vector<TetId>& ball_a
             for (VertexId w : mesh.vertices(t)) {
                 if (w == self || w == other) continue;
                 const Vec3& q = mesh.position(w);
-                if (midpoint && ctx.too_long_for_collapse(mid, q, limit)) midpoint = false;
-                if (onto && ctx.too_long_for_collapse(end, q, limit)) onto = false;
+                if (midpoint && ctx.longer_than(mid, q, limit)) midpoint = false;
+                if (onto && ctx.longer_than(end, q, limit)) onto = false;
             }
             if (!midpoint && !onto) return;
         }
@@ -224,7 +224,7 @@ CollapseFailure check_placement(OpContext& ctx, const VertexStar& moving, const 
             for (std::size_t k = 0; k < s.labels.size() && k < 32; ++k)
                 if (s.labels[k] > 0) material |= 1u << k;
             for (const auto& n : s.neighbors)
-                if (n.w != other && (n.label_mask & material) && ctx.too_long_for_collapse(p, mesh.position(n.w), limit)) return true;
+                if (n.w != other && (n.label_mask & material) && ctx.longer_than(p, mesh.position(n.w), limit)) return true;
             return false;
         };
         if (too_long_ring(moving, b) || (both_move && too_long_ring(staying, a))) return CollapseFailure::EdgeTooLong;

@@ -61,12 +61,11 @@ struct OpContext {
     /// imaginary (0) and dummy (< 0) tets only have to stay valid.
     bool is_material(TetId t) const { return mesh.label(t) > 0; }
     double target_at(const Vec3& a, const Vec3& b) const { return target(0.5 * (a + b)); }
+    /// Is ab longer than `factor` local targets?
+    bool longer_than(const Vec3& a, const Vec3& b, double factor) const { return (a - b).norm() > factor * target_at(a, b); }
     /// The paper's thresholds: split above 4/3 l, collapse below 4/5 l.
-    bool too_long(const Vec3& a, const Vec3& b) const { return (a - b).norm() > 4.0 / 3.0 * target_at(a, b); }
+    bool too_long(const Vec3& a, const Vec3& b) const { return longer_than(a, b, 4.0 / 3.0); }
     bool too_short(const Vec3& a, const Vec3& b) const { return (a - b).norm() < 4.0 / 5.0 * target_at(a, b); }
-    bool too_long_for_collapse(const Vec3& a, const Vec3& b, double limit) const {
-        return (a - b).norm() > limit * target_at(a, b);
-    }
 };
 
 }  // namespace mavr::ops

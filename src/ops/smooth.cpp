@@ -170,14 +170,12 @@ SmoothResult smooth_vertex(OpContext& ctx, VertexId v, VertexStar& star, MoveAcc
     return try_move(ctx, star, *target, acceptance) ? SmoothResult::Moved : SmoothResult::Rejected;
 }
 
-bool optimize_vertex(OpContext& ctx, VertexId v, VertexStar& star) {
+bool optimize_vertex(OpContext& ctx, const VertexStar& star) {
     TetMesh& mesh = ctx.mesh;
+    const VertexId v = star.v;
     const VertexKind kind = ctx.kind(v);
     if ((kind != VertexKind::Volume && kind != VertexKind::Surface) || mesh.is_dummy(v)) return false;
-    build_star(mesh, v, star, ctx.tags);
     if (kind == VertexKind::Surface && star.labels.size() != 2) return false;
-    for (TetId t : star.ball)
-        if (!ctx.editable(t)) return false;
     const Vec3 x = mesh.position(v);
     // The material tets of the ball with v's local index, their qualities and
     // the mean edge length of the ball.
@@ -215,9 +213,8 @@ bool optimize_vertex(OpContext& ctx, VertexId v, VertexStar& star) {
         }
         if (const double n = g.norm(); n > 0) direction += g / n;
     }
-    Vec3 normal = Vec3::Zero();
     if (kind == VertexKind::Surface) {
-        normal = interface_normal(mesh, star);
+        const Vec3 normal = interface_normal(mesh, star);
         direction -= direction.dot(normal) * normal;
     }
     if (!(direction.norm() > 1e-12)) return false;

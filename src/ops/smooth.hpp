@@ -32,12 +32,13 @@ Vec3 interface_normal(const TetMesh& mesh, const VertexStar& star);
 /// Tries to move star.v to `target` with the checks and back-off above.
 bool try_move(OpContext& ctx, const VertexStar& star, const Vec3& target, MoveAcceptance acceptance);
 
-/// Moves v (a volume or surface vertex) uphill on the worst quality of its
-/// ball: along the gradient of the worst tets' minimum dihedral sine (the
-/// active set of Freitag and Ollivier-Gooch's non-smooth optimisation,
-/// 1997), tangentially and back onto the interface for a surface vertex, the
-/// step searched from a fifth of the ball's mean edge down. Only a strict
-/// improvement of the ball's minimum is kept. Returns whether v moved.
-bool optimize_vertex(OpContext& ctx, VertexId v, VertexStar& scratch);
+/// Moves star.v (a volume or surface vertex; `star` built for it, its ball
+/// editable) uphill on the worst quality of its ball: along the gradient of
+/// the worst tets' minimum dihedral sine (the active set of Freitag and
+/// Ollivier-Gooch's non-smooth optimisation, 1997), tangentially and back
+/// onto the interface for a surface vertex, the step searched from a fifth of
+/// the ball's mean edge down. Only a strict improvement of the ball's minimum
+/// is kept. Returns whether the vertex moved (the star stays valid when not).
+bool optimize_vertex(OpContext& ctx, const VertexStar& star);
 
 }  // namespace mavr::ops

@@ -141,4 +141,19 @@ std::vector<VertexKind> classify_all(const TetMesh& mesh, const EdgeTags* tags) 
     return kinds;
 }
 
+std::vector<BoundaryFacet> boundary_facets(const TetMesh& mesh) {
+    std::vector<BoundaryFacet> facets;
+    mesh.for_each_face([&](TetId t, int i) {
+        const TetId u = mesh.neighbor(t, i);
+        const Label lt = mesh.label(t), lu = mesh.label(u);
+        if (lt == lu) return;
+        BoundaryFacet f;
+        for (int k = 0; k < 3; ++k) f.v[k] = mesh.vertex(t, kTetFace[i][k]).value;
+        f.key = {std::min(lt, lu), std::max(lt, lu)};
+        f.lo_to_hi = lt < lu;  // the face is outward of t
+        facets.push_back(f);
+    });
+    return facets;
+}
+
 }  // namespace mavr

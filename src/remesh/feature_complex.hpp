@@ -22,6 +22,7 @@
 #pragma once
 
 #include "features/edge_tags.hpp"
+#include "geometry/mls.hpp"
 
 #include <mavr/tet_mesh.hpp>
 
@@ -83,5 +84,11 @@ VertexKind classify(const TetMesh& mesh, const VertexStar& star);
 /// Kinds of all vertices. Vertices whose star is not one face-connected ball
 /// (non-manifold points of an input without imaginary layer) are corners.
 std::vector<VertexKind> classify_all(const TetMesh& mesh, const EdgeTags* tags = nullptr);
+
+/// Every face between two different labels (the imaginary and dummy sides
+/// included), in face order, with its interface key: the 2-junctions as
+/// facets (the MLS model's input; the interface fit keeps those of the
+/// materials).
+std::vector<BoundaryFacet> boundary_facets(const TetMesh& mesh);
 
 }  // namespace mavr

@@ -30,17 +30,15 @@ struct InterfaceFacets {
 
 std::map<InterfaceKey, InterfaceFacets> interface_facets(const TetMesh& mesh) {
     std::map<InterfaceKey, InterfaceFacets> facets;
-    mesh.for_each_face([&](TetId t, int i) {
-        const Label a = mesh.label(t), b = mesh.label(mesh.neighbor(t, i));
-        if (a == b || std::max(a, b) <= 0) return;  // the interfaces of the materials only
-        InterfaceFacets& f = facets[{std::min(a, b), std::max(a, b)}];
-        std::array<VertexId, 3> v;
-        for (int k = 0; k < 3; ++k) v[k] = mesh.vertex(t, kTetFace[i][k]);
+    for (const BoundaryFacet& b : boundary_facets(mesh)) {
+        if (b.key.hi <= 0) continue;  // the interfaces of the materials only
+        const std::array<VertexId, 3> v{VertexId(b.v[0]), VertexId(b.v[1]), VertexId(b.v[2])};
         const Triangle tri(point(mesh.position(v[0])), point(mesh.position(v[1])), point(mesh.position(v[2])));
-        if (tri.is_degenerate()) return;
+        if (tri.is_degenerate()) continue;
+        InterfaceFacets& f = facets[b.key];
         f.triangles.push_back(tri);
         f.vertices.push_back(v);
-    });
+    }
     return facets;
 }
 

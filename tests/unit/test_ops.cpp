@@ -622,19 +622,23 @@ TEST(Smooth, OptimizeRaisesTheWorstTetOfTheBallAndKeepsSurfacesOnTheirPlane) {
     d.points[vi] += Vec3(0.42, 0.38, 0.1);  // volume vertex (1,1,2), near a face of its ball
     Fixture f(d);
     VertexStar star;
+    auto optimize = [&](VertexId x) {
+        build_star(f.mesh, x, star);
+        return ops::optimize_vertex(f.ctx, star);
+    };
     const VertexId s(si), v(vi);
     ASSERT_EQ(f.ctx.kind(s), VertexKind::Surface);
     ASSERT_EQ(f.ctx.kind(v), VertexKind::Volume);
     for (VertexId x : {v, s}) {
         const double before = ball_worst(f.mesh, x);
-        ASSERT_TRUE(ops::optimize_vertex(f.ctx, x, star));
+        ASSERT_TRUE(optimize(x));
         EXPECT_GT(ball_worst(f.mesh, x), before);
         f.expect_valid_and_same_topology();
     }
     EXPECT_NEAR(f.mesh.position(s).x(), 2.0, 1e-12);
     // Repeated, it converges: a move is kept only while it improves strictly.
     int moves = 0;
-    while (moves < 200 && ops::optimize_vertex(f.ctx, v, star)) ++moves;
+    while (moves < 200 && optimize(v)) ++moves;
     EXPECT_LT(moves, 200);
     f.expect_valid_and_same_topology();
 }
@@ -646,7 +650,8 @@ TEST(Smooth, OptimizeLeavesCornersAlone) {
     const VertexId corner = vertex_at(f.mesh, Vec3(1, 1, 1));
     ASSERT_EQ(f.ctx.kind(corner), VertexKind::Corner);
     const Vec3 before = f.mesh.position(corner);
-    EXPECT_FALSE(ops::optimize_vertex(f.ctx, corner, star));
+    build_star(f.mesh, corner, star);
+    EXPECT_FALSE(ops::optimize_vertex(f.ctx, star));
     EXPECT_EQ(f.mesh.position(corner), before);
 }
 
