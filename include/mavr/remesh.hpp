@@ -71,6 +71,8 @@ struct RemeshPhaseStats {
     std::size_t tets = 0;
     double min_dihedral = 0.0;
     double seconds = 0.0;
+    /// Seconds spent in each operation of the phase (split, collapse, flip, smooth).
+    double split_seconds = 0.0, collapse_seconds = 0.0, flip_seconds = 0.0, smooth_seconds = 0.0;
 };
 
 struct RemeshSummary {

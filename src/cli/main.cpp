@@ -54,7 +54,10 @@ nlohmann::json summary_json(const RemeshSummary& s) {
     for (const RemeshPhaseStats& p : s.phases)
         phases.push_back({{"phase", p.phase}, {"iteration", p.iteration}, {"splits", p.splits},
                           {"collapses", p.collapses}, {"flips", p.flips}, {"moves", p.moves}, {"tets", p.tets},
-                          {"min_dihedral", p.min_dihedral}, {"seconds", p.seconds}});
+                          {"min_dihedral", p.min_dihedral}, {"seconds", p.seconds},
+                          {"operation_seconds",
+                           {{"split", p.split_seconds}, {"collapse", p.collapse_seconds}, {"flip", p.flip_seconds},
+                            {"smooth", p.smooth_seconds}}}});
     return {{"target_edge_length", s.target_edge_length}, {"imaginary_layer", s.imaginary_layer},
             {"projection", s.projection}, {"features", s.features}, {"phases", phases},
             {"collapse_attempts", s.collapse_attempts}, {"seconds", s.seconds}};

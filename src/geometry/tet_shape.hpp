@@ -18,23 +18,22 @@ namespace mavr {
 
 inline double min_sin_dihedral(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) {
     const double v6 = (b - a).cross(c - a).dot(d - a);  // 6 V
-    // face areas x2, face opposite each vertex
-    const double A0 = (c - b).cross(d - b).norm();
-    const double A1 = (c - a).cross(d - a).norm();
-    const double A2 = (b - a).cross(d - a).norm();
-    const double A3 = (b - a).cross(c - a).norm();
-    // edge (i,j) is shared by the faces opposite the two other vertices k,l
-    const double l01 = (b - a).norm(), l02 = (c - a).norm(), l03 = (d - a).norm();
-    const double l12 = (c - b).norm(), l13 = (d - b).norm(), l23 = (d - c).norm();
-    // sin = 3 V l / (2 (A/2)(A/2)) with A the doubled areas: = 2 * v6 * l / (A A) / ... :
-    // 3 V = v6 / 2, (2 * areaI * areaJ) = A_I A_J / 2  ->  sin = v6 * l / (A_I A_J)
-    const double s01 = l01 / std::max(A2 * A3, 1e-300);
-    const double s02 = l02 / std::max(A1 * A3, 1e-300);
-    const double s03 = l03 / std::max(A1 * A2, 1e-300);
-    const double s12 = l12 / std::max(A0 * A3, 1e-300);
-    const double s13 = l13 / std::max(A0 * A2, 1e-300);
-    const double s23 = l23 / std::max(A0 * A1, 1e-300);
-    return v6 * std::min({s01, s02, s03, s12, s13, s23});
+    // squared doubled face areas, face opposite each vertex
+    const double A0 = (c - b).cross(d - b).squaredNorm();
+    const double A1 = (c - a).cross(d - a).squaredNorm();
+    const double A2 = (b - a).cross(d - a).squaredNorm();
+    const double A3 = (b - a).cross(c - a).squaredNorm();
+    // The dihedral angle at edge ij lies between the faces opposite the two
+    // other vertices k, l: sin = 3 V l_ij / (2 area_k area_l) = v6 l_ij /
+    // (A_k A_l) with A the doubled areas. The smallest is found on the squares
+    // (one square root instead of ten).
+    const double s01 = (b - a).squaredNorm() / std::max(A2 * A3, 1e-300);
+    const double s02 = (c - a).squaredNorm() / std::max(A1 * A3, 1e-300);
+    const double s03 = (d - a).squaredNorm() / std::max(A1 * A2, 1e-300);
+    const double s12 = (c - b).squaredNorm() / std::max(A0 * A3, 1e-300);
+    const double s13 = (d - b).squaredNorm() / std::max(A0 * A2, 1e-300);
+    const double s23 = (d - c).squaredNorm() / std::max(A0 * A1, 1e-300);
+    return v6 * std::sqrt(std::min({s01, s02, s03, s12, s13, s23}));
 }
 
 inline double min_sin_dihedral(const std::array<Vec3, 4>& p) { return min_sin_dihedral(p[0], p[1], p[2], p[3]); }

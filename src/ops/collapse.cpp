@@ -1,7 +1,6 @@
 #include "ops/collapse.hpp"
 
 #include "geometry/tet_shape.hpp"
-#include "ops/cavity.hpp"
 
 #include <mavr/predicates.hpp>
 
@@ -147,7 +146,7 @@ const char* to_string(CollapseFailure f) {
         case CollapseFailure::FeatureLink: return "feature link";
         case CollapseFailure::InvertedTet: return "inverted tet";
         case CollapseFailure::QualityLoss: return "quality loss";
-        case CollapseFailure::NotManifold: return "not manifold";
+        case CollapseFailure::NotAnEdge: return "not an edge";
     }
     return "?";
 }
@@ -196,17 +195,43 @@ bool length_test_may_pass(const OpContext& ctx, const std::vector<TetId>& ball_a
     return midpoint || a_onto_b || b_onto_a;
 }
 
+// The quality bound of a collapse, min(worst material tet of ball(moving) +
+// ball(staying) before, acceptable): a changed tet may drop only while it
+// stays acceptable. The worst tet before is looked for only when a new tet
+// comes out below `acceptable` (q refused iff q < min(worst, acceptable),
+// i.e. iff q < acceptable and q < worst): most collapses never need it.
+class QualityBound {
+public:
+    QualityBound(const OpContext& ctx, const VertexStar& sa, const VertexStar& sb)
+        : ctx_(ctx), sa_(sa), sb_(sb), acceptable_(ctx.quality.acceptable) {}
+    bool refuses(double q) { return q < acceptable_ && q < worst_before(); }
+
+private:
+    double worst_before() {
+        if (!known_) {
+            for (const VertexStar* s : {&sa_, &sb_})  // (the shell is in both balls: harmless)
+                for (TetId t : s->ball)
+                    if (ctx_.is_material(t)) worst_ = std::min(worst_, min_sin_dihedral(ctx_.mesh.corners(t)));
+            known_ = true;
+        }
+        return worst_;
+    }
+    const OpContext& ctx_;
+    const VertexStar& sa_;
+    const VertexStar& sb_;
+    double acceptable_;
+    double worst_ = 1.0;
+    bool known_ = false;
+};
+
 // One placement of a collapse: `moving` disappears into `staying`, which ends
 // at p; with `both_move` (a midpoint) the other tets of ball(staying) see the
-// new position too. Checks tests 1 and 2 and the quality bound, and fills the
-// cavity plan. `shell` is sorted. Quality: the worst material tet of
-// ball(moving) + ball(staying) may drop only while it stays acceptable, i.e.
-// no changed tet may fall below `quality_bound` = min(worst before,
-// acceptable); the unchanged tets of ball(staying) were part of "before", so
-// they never decide and are not evaluated.
+// new position too. Checks tests 1 and 2 and the quality bound. `shell` is
+// sorted. The unchanged tets of ball(staying) were part of "before", so they
+// never decide and are not evaluated.
 CollapseFailure check_placement(OpContext& ctx, const VertexStar& moving, const VertexStar& staying,
                                 const std::vector<TetId>& shell, const Vec3& p, bool both_move,
-                                const CollapseOptions& options, double quality_bound, double limit) {
+                                const CollapseOptions& options, QualityBound& quality, double limit) {
     TetMesh& mesh = ctx.mesh;
     const VertexId a = moving.v, b = staying.v;
     for (TetId t : moving.ball)
@@ -230,35 +255,49 @@ CollapseFailure check_placement(OpContext& ctx, const VertexStar& moving, const 
         if (too_long_ring(moving, b) || (both_move && too_long_ring(staying, a))) return CollapseFailure::EdgeTooLong;
     }
 
-    // Geometry: tets of ball(a) outside the shell get a -> b at p; with a
-    // midpoint collapse, the tets of ball(b) outside the shell move too.
+    // Geometry (test 1 and quality): the tets of ball(a) outside the shell get
+    // a -> b at p; with a midpoint collapse, the tets of ball(b) outside the
+    // shell move too. Dummy tets only need the combinatorics.
     auto in_shell = [&](TetId t) { return std::binary_search(shell.begin(), shell.end(), t); };
-    CavityPlan& plan = ctx.plan;
-    plan.clear();
-    plan.old_tets = moving.ball;
     auto pos = [&](VertexId v) { return v == a || v == b ? p : mesh.position(v); };
-    for (TetId t : moving.ball) {
-        if (in_shell(t)) continue;
-        auto v = mesh.vertices(t);
-        v[mesh.local_index(t, a)] = b;
-        plan.new_tets.push_back({v, mesh.label(t)});
-    }
     auto check_tet = [&](const std::array<VertexId, 4>& v, Label label) {
         const Vec3 q0 = pos(v[0]), q1 = pos(v[1]), q2 = pos(v[2]), q3 = pos(v[3]);
         if (orient3d(q0, q1, q2, q3) <= 0) return CollapseFailure::InvertedTet;
-        if (label > 0 && min_sin_dihedral(q0, q1, q2, q3) < quality_bound) return CollapseFailure::QualityLoss;
+        if (label > 0 && quality.refuses(min_sin_dihedral(q0, q1, q2, q3))) return CollapseFailure::QualityLoss;
         return CollapseFailure::None;
     };
-    for (const auto& nt : plan.new_tets)
-        if (!is_dummy_label(nt.label))  // imaginary sub-labels are < -1
-            if (const CollapseFailure f = check_tet(nt.v, nt.label); f != CollapseFailure::None) return f;
+    for (TetId t : moving.ball) {
+        if (mesh.is_dummy(t) || in_shell(t)) continue;
+        auto v = mesh.vertices(t);
+        v[mesh.local_index(t, a)] = b;
+        if (const CollapseFailure f = check_tet(v, mesh.label(t)); f != CollapseFailure::None) return f;
+    }
     if (both_move)
         for (TetId t : staying.ball)
             if (!mesh.is_dummy(t) && !in_shell(t))
                 if (const CollapseFailure f = check_tet(mesh.vertices(t), mesh.label(t)); f != CollapseFailure::None)
                     return f;
-    if (!plan_cavity(mesh, plan)) return CollapseFailure::NotManifold;
     return CollapseFailure::None;
+}
+
+// Applies a checked collapse of `moving` into `staying` in place: the shell
+// tets go, the two outer neighbours of each (across its faces without a and
+// without b) are glued to each other, and the other tets of ball(moving) get
+// staying for moving (same local index: their orientation is the one test 1
+// checked). The link conditions make this a valid complex (Dey et al. 1999).
+void apply_collapse(TetMesh& mesh, const VertexStar& moving, VertexId staying, const std::vector<TetId>& shell) {
+    const VertexId a = moving.v, b = staying;
+    for (TetId s : shell) {
+        const int ia = mesh.local_index(s, a), ib = mesh.local_index(s, b);
+        const TetId na = mesh.neighbor(s, ia), nb = mesh.neighbor(s, ib);
+        const int ja = mesh.mirror_face(s, ia), jb = mesh.mirror_face(s, ib);
+        mesh.glue(na, ja, nb, jb);
+        for (const int i : kTetFace[ia]) mesh.set_incident_tet(mesh.vertex(s, i), na);  // b and the two ring vertices
+    }
+    for (TetId t : moving.ball)
+        if (!std::binary_search(shell.begin(), shell.end(), t)) mesh.set_vertex(t, mesh.local_index(t, a), b);
+    for (TetId s : shell) mesh.remove_tet(s);
+    mesh.remove_vertex(a);
 }
 
 }  // namespace
@@ -275,6 +314,8 @@ CollapseFailure collapse_edge(OpContext& ctx, VertexId a, VertexId b, const Coll
     pa->v = a;
     pb->v = b;
     mesh.vertex_ball(a, pa->ball);
+    const auto start = std::find_if(pa->ball.begin(), pa->ball.end(), [&](TetId t) { return mesh.contains(t, b); });
+    if (start == pa->ball.end()) return CollapseFailure::NotAnEdge;
     mesh.vertex_ball(b, pb->ball);
     // Test 2's limit: the driver's for collapses that move a volume vertex or
     // onto one; the paper's 4/3 where only interface vertices move, whose new
@@ -302,10 +343,7 @@ CollapseFailure collapse_edge(OpContext& ctx, VertexId a, VertexId b, const Coll
     // (symmetric in a and b, so shared by every placement).
     std::vector<TetId> shell;
     std::vector<VertexId> ring;
-    TetId start;
-    for (TetId t : sa.ball)
-        if (mesh.contains(t, b)) { start = t; break; }
-    mesh.edge_shell(a, b, start, shell, &ring);
+    mesh.edge_shell(a, b, *start, shell, &ring);
     if (!link_condition(mesh, sa, sb, ring)) return CollapseFailure::LinkCondition;
     if (ctx.kind(a) != VertexKind::Volume && !boundary_link_condition(sa, sb)) return CollapseFailure::BoundaryLink;
     if (ctx.kind(a) == VertexKind::Feature && !feature_link_condition(sa, sb)) return CollapseFailure::FeatureLink;
@@ -340,17 +378,12 @@ CollapseFailure collapse_edge(OpContext& ctx, VertexId a, VertexId b, const Coll
         placements[count++] = {&sa, &sb, false, mesh.position(b)};
         placements[count++] = {&sb, &sa, false, mesh.position(a)};
     }
-    double worst_before = 1.0;  // of the material tets of both balls (the shell twice: harmless)
-    for (const VertexStar* s : {&sa, &sb})
-        for (TetId t : s->ball)
-            if (ctx.is_material(t)) worst_before = std::min(worst_before, min_sin_dihedral(mesh.corners(t)));
-    const double quality_bound = std::min(worst_before, ctx.quality.acceptable);
+    QualityBound quality(ctx, sa, sb);
     CollapseFailure first_failure = CollapseFailure::None;
     for (int k = 0; k < count; ++k) {
         const auto& [moving, staying, both_move, p] = placements[k];
-        const CollapseFailure f = check_placement(ctx, *moving, *staying, shell, p, both_move, options, quality_bound, limit);
+        const CollapseFailure f = check_placement(ctx, *moving, *staying, shell, p, both_move, options, quality, limit);
         if (f == CollapseFailure::None) {
-            apply_cavity(mesh, ctx.plan);
             const VertexId gone = moving->v, kept = staying->v;
             if (ctx.tags && !ctx.tags->empty())  // tagged edges (gone, x) become (kept, x); (gone, kept) disappears
                 for (const auto& n : moving->neighbors)
@@ -358,9 +391,9 @@ CollapseFailure collapse_edge(OpContext& ctx, VertexId a, VertexId b, const Coll
                         ctx.tags->erase(gone, n.w);
                         if (n.w != kept) ctx.tags->set(kept, n.w, n.tag);
                     }
-            mesh.remove_vertex(gone);
-            mesh.set_position(staying->v, p);
-            if (survivor) *survivor = staying->v;
+            apply_collapse(mesh, *moving, kept, shell);
+            mesh.set_position(kept, p);
+            if (survivor) *survivor = kept;
             return CollapseFailure::None;
         }
         if (k == 0) first_failure = f;

@@ -12,7 +12,8 @@
 //     change the topology of a material, an interface, a 1-junction or a corner
 //     (a non-boundary facet with three boundary edges fails the boundary link
 //     test, a boundary facet with three feature edges the feature link test),
-//   - the new tets close the cavity exactly (ops/cavity.hpp),
+//   - applied in place: the shell goes, its outer faces are glued pairwise,
+//     the other tets of the moving vertex's ball get the surviving vertex,
 //   - quality: the local minimum may drop only while it stays acceptable.
 // Failures are named by CollapseFailure.
 #pragma once
@@ -31,7 +32,7 @@ enum class CollapseFailure {
     FeatureLink,         ///< test 4: a 1-junction would be pinched or merged
     InvertedTet,         ///< test 1
     QualityLoss,
-    NotManifold,
+    NotAnEdge,           ///< a and b are not joined by an edge
 };
 
 const char* to_string(CollapseFailure f);

@@ -14,10 +14,9 @@
 //    hull of the pushed vertices is used instead, which cannot.
 // 3. A PLC of the inflated hull and every input boundary facet, with a hole
 //    point inside each material component, tetrahedralized by TetGen with the
-//    boundary preserved (-pq2YM: no Steiner point on any facet, no facet
-//    merged; Steiner points inside the layer for its tets' shape, see
-//    tetrahedralize_layer). TetGen carves
-//    the material away; what remains is the layer and the cavities enclosed
+//    boundary preserved (-pq2YMS200: no Steiner point on any facet, no facet
+//    merged; up to 200 Steiner points inside the layer for its tets' shape,
+//    see tetrahedralize_layer). TetGen carves the material away; what remains is the layer and the cavities enclosed
 //    by material, both imaginary space (label 0).
 // 4. The layer tets are appended to the input (its points and tets keep their
 //    indices), positively oriented, and the result is checked: every face has
@@ -781,11 +780,17 @@ Attempt tetrahedralize_layer(const MeshData& mesh, const BoundaryPlc& input, con
     // boundary vertices to the hull's directly, many of them nearly flat, and
     // a surface vertex moved by a fraction of an edge inverts one: collapses,
     // smoothing and the curve embedding are refused next to the boundary;
-    // free curve on cgal_sphere 0.5x: min dihedral 14.3 -> 25.2, fandisk 2x
-    // with creases 21.2 -> 25.0), Y: no Steiner point on any facet, M: facets
-    // kept as given (no merging of coplanar ones), J: every input point kept
-    // at its index, Q: quiet.
-    auto run = run_tetgen("pq2YMJQ", in);
+    // free curve on cgal_sphere 0.5x: min dihedral 20.9 -> 30.0, frozen at 2x
+    // 18.4 -> 29.0, fandisk 1x with creases 26.7 -> 27.5), S200: at most 200
+    // of them (with Y, TetGen tries about 20 circumcentres for each point it
+    // keeps, most rejected for encroaching a preserved facet: 1 ms per point
+    // on hand.mesh, 4 ms on fandisk, whose layer took 7 s for 1738 points;
+    // with the first 200, hand's layer takes 0.5 s instead of 1.3 and its
+    // minimum stays 30.0 at 1x, fandisk with creases 27.5 / 30.0 at 1x / 2x
+    // instead of 30.0 / 26.1, and no other benchmark input reaches 200),
+    // Y: no Steiner point on any facet, M: facets kept as given (no merging
+    // of coplanar ones), J: every input point kept at its index, Q: quiet.
+    auto run = run_tetgen("pq2YMJQS200", in);
     Attempt attempt;
     if (auto* failure = std::get_if<TetgenFailure>(&run)) {
         attempt.tetgen_code = failure->code;
@@ -802,7 +807,7 @@ Attempt tetrahedralize_layer(const MeshData& mesh, const BoundaryPlc& input, con
 
 ImaginaryLayerResult not_built(const std::string& why) {
     ImaginaryLayerResult r;
-    r.message = "imaginary layer not built: " + why;
+    r.message = why;
     return r;
 }
 

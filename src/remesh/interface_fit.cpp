@@ -5,6 +5,8 @@
 #include "geometry/triangle_tree.hpp"
 #include "ops/smooth.hpp"
 
+#include <CGAL/Intersections_3/Sphere_3_Triangle_3.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -129,9 +131,13 @@ std::size_t fit_interfaces_to_samples(ops::OpContext& ctx, const InterfaceFitOpt
         if (samples.empty() || facets.triangles.empty()) continue;
         const Tree tree(facets.triangles.cbegin(), facets.triangles.cend());
         for (const Vec3& s : samples) {
+            // Most samples have a facet within the threshold: a ball query
+            // stops at the first one; the closest point only for the others.
+            const double r = options.threshold * ctx.target(s);
+            if (tree.do_intersect(K::Sphere_3(point(s), r * r))) continue;
             const auto [closest, primitive] = tree.closest_point_and_primitive(point(s));
             const double d = (vec(closest) - s).norm();
-            if (!(d > options.threshold * ctx.target(s))) continue;
+            if (!(d > r)) continue;
             std::optional<VertexId> best;
             double best_distance = options.reach * d;
             for (VertexId v : facets.vertices[static_cast<std::size_t>(primitive - facets.triangles.cbegin())]) {

@@ -141,9 +141,9 @@ std::size_t collapse_short_edges(ops::OpContext& ctx, std::map<std::string, std:
         const auto [key, a, b] = edges[k];
         if (!mesh.is_alive(a) || !mesh.is_alive(b)) continue;
         if (!ctx.too_short(mesh.position(a), mesh.position(b))) continue;
-        if (!mesh.find_edge(a, b).valid()) continue;
         VertexId survivor;
         const ops::CollapseFailure result = ops::collapse_edge(ctx, a, b, {}, &survivor);
+        if (result == ops::CollapseFailure::NotAnEdge) continue;
         ++attempts[ops::to_string(result)];
         if (result != ops::CollapseFailure::None) continue;
         ++collapses;
@@ -567,12 +567,19 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
         ctx.editable_label = [selected](Label l) { return l <= 0 || std::binary_search(selected.begin(), selected.end(), l); };
     }
 
-    auto record = [&](const std::string& phase, int iteration, std::size_t splits, std::size_t collapses,
-                      std::size_t flips, std::size_t moves, Clock::time_point start) {
-        RemeshPhaseStats s{phase, iteration, splits, collapses, flips, moves, mesh.num_tets(), min_dihedral(mesh),
-                           seconds_since(start)};
+    // Runs one operation pass and adds its wall time to `seconds`.
+    auto timed = [](double& seconds, auto&& pass) {
+        const auto start = Clock::now();
+        const std::size_t count = pass();
+        seconds += seconds_since(start);
+        return count;
+    };
+    auto record = [&](RemeshPhaseStats s, Clock::time_point start) {
+        s.tets = mesh.num_tets();
+        s.min_dihedral = min_dihedral(mesh);
+        s.seconds = seconds_since(start);
         progress.line("{} {}: split {}, collapse {}, flip {}, smooth {}; {} tets, min dihedral {:.2f}, {:.2f} s",
-                      phase, iteration, splits, collapses, flips, moves, s.tets, s.min_dihedral, s.seconds);
+                      s.phase, s.iteration, s.splits, s.collapses, s.flips, s.moves, s.tets, s.min_dihedral, s.seconds);
         summary.phases.push_back(std::move(s));
     };
 
@@ -591,23 +598,30 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
     constexpr double kFlipThreshold = 0.5;  // sin(30 deg): tets worth flipping around
     for (int it = 1; it <= options.iterations; ++it) {
         const auto start = Clock::now();
-        const std::size_t splits = split_long_edges(ctx, options);
-        renumber_spatially(mesh, kinds, feature_prep);  // after the splits: their new vertices are scattered
-        const std::size_t collapses = collapse_short_edges(ctx, summary.collapse_attempts);
-        const std::size_t flips = flip_pass(ctx, kFlipThreshold, options);
-        const std::size_t moves = smooth_pass(ctx) + fit_interfaces_to_samples(ctx);
-        record("iteration", it, splits, collapses, flips, moves, start);
+        RemeshPhaseStats s{.phase = "iteration", .iteration = it};
+        s.splits = timed(s.split_seconds, [&] {
+            const std::size_t n = split_long_edges(ctx, options);
+            renumber_spatially(mesh, kinds, feature_prep);  // after the splits: their new vertices are scattered
+            return n;
+        });
+        s.collapses = timed(s.collapse_seconds, [&] { return collapse_short_edges(ctx, summary.collapse_attempts); });
+        s.flips = timed(s.flip_seconds, [&] { return flip_pass(ctx, kFlipThreshold, options); });
+        s.moves = timed(s.smooth_seconds, [&] { return smooth_pass(ctx) + fit_interfaces_to_samples(ctx); });
+        record(std::move(s), start);
     }
     for (int c = 1; c <= options.cycles; ++c) {
         const auto start = Clock::now();
-        const std::size_t flips = flip_pass(ctx, kFlipThreshold, options);
-        const std::size_t moves = smooth_pass(ctx) + fit_interfaces_to_samples(ctx);
-        record("cycle", c, 0, 0, flips, moves, start);
+        RemeshPhaseStats s{.phase = "cycle", .iteration = c};
+        s.flips = timed(s.flip_seconds, [&] { return flip_pass(ctx, kFlipThreshold, options); });
+        s.moves = timed(s.smooth_seconds, [&] { return smooth_pass(ctx) + fit_interfaces_to_samples(ctx); });
+        record(std::move(s), start);
     }
     if (options.sliver_removal) {
         const auto start = Clock::now();
-        const SliverStats s = remove_slivers(ctx, std::max(options.sliver_angle, options.min_angle), !options.protect_boundaries);
-        record("slivers", s.rounds, s.splits, s.collapses, s.flips, s.moves, start);
+        const SliverStats st = remove_slivers(ctx, std::max(options.sliver_angle, options.min_angle), !options.protect_boundaries);
+        record({.phase = "slivers", .iteration = st.rounds, .splits = st.splits, .collapses = st.collapses,
+                .flips = st.flips, .moves = st.moves},
+               start);
     }
 
     // (to_mesh_data numbers densely; the feature export below needs the

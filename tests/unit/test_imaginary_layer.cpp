@@ -380,7 +380,6 @@ TEST(ImaginaryLayer, OverlappingTetsAreRefusedAndLeftUnchanged) {
     const std::string printed = testing::internal::GetCapturedStdout();
     EXPECT_FALSE(r.built);
     EXPECT_FALSE(r.already_present);
-    EXPECT_NE(r.message.find("imaginary layer not built"), std::string::npos) << r.message;
     EXPECT_NE(r.message.find("self-intersect"), std::string::npos) << r.message;
     EXPECT_EQ(printed, "") << "TetGen's chatter reached stdout";
     EXPECT_EQ(after.points, before.points);

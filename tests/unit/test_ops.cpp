@@ -417,6 +417,41 @@ TEST(Collapse, EdgeLengthTestCountsMaterialEdgesOnly) {
     EXPECT_EQ(ops::collapse_edge(f.ctx, c, d), ops::CollapseFailure::EdgeTooLong);
 }
 
+TEST(Collapse, VerticesWithoutAnEdgeAreRefusedAndNothingChanges) {
+    Fixture f(cube_grid(4, [](int, int, int) { return 1; }), 10.0);
+    const VertexId a = vertex_at(f.mesh, Vec3(1, 1, 1)), b = vertex_at(f.mesh, Vec3(3, 3, 3));
+    ASSERT_FALSE(f.mesh.find_edge(a, b).valid());
+    const std::size_t tets = f.mesh.num_tets();
+    EXPECT_EQ(ops::collapse_edge(f.ctx, a, b), ops::CollapseFailure::NotAnEdge);
+    EXPECT_EQ(f.mesh.num_tets(), tets);
+    f.expect_valid_and_same_topology();
+}
+
+TEST(Collapse, EveryAcceptedCollapseLeavesAValidMeshWithTheSameTopology) {
+    // Collapses applied in place, one after the other, on a two-material grid
+    // inside its dummy hull (shells on the outer boundary end at the dummy
+    // vertex): adjacency, incidence, orientation and signature after each.
+    Fixture f(cube_grid(4, [](int i, int j, int) { return i + j < 4 ? 1 : 2; }), 10.0);
+    std::size_t accepted = 0;
+    for (int round = 0; round < 3; ++round) {
+        std::vector<TetMesh::EdgeRef> edges;
+        f.mesh.collect_edges(edges);
+        for (const auto& e : edges) {
+            if (!f.mesh.is_alive(e.a) || !f.mesh.is_alive(e.b)) continue;
+            if (ops::collapse_edge(f.ctx, e.a, e.b) != ops::CollapseFailure::None) continue;
+            ++accepted;
+            const auto report = f.mesh.validate();
+            ASSERT_TRUE(report.ok()) << "after collapse " << accepted << ": " << report.summary();
+            for (std::size_t v = 0; v < f.mesh.vertex_capacity(); ++v) {  // every live vertex's incident tet holds it
+                const VertexId w(v);
+                if (f.mesh.is_alive(w)) ASSERT_TRUE(f.mesh.contains(f.mesh.incident_tet(w), w));
+            }
+        }
+    }
+    EXPECT_GT(accepted, 10u);
+    f.expect_valid_and_same_topology();
+}
+
 // ---- flips -----------------------------------------------------------------
 
 TEST(Flip, EdgeRemovalImprovesAndKeepsTopology) {
