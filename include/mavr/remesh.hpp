@@ -1,7 +1,7 @@
 // The remesher (Faraj, Thiery, Boubekeur 2016): iterated split / collapse /
 // flip / smooth driven by a target edge length (uniform or a sizing field),
 // preserving the topology of every material, 2-junction, 1-junction and
-// corner; then flip+smooth cycles and sliver removal.
+// corner; then collapse+flip+smooth cycles (no splits) and sliver removal.
 #pragma once
 
 #include <mavr/features.hpp>
@@ -43,7 +43,7 @@ struct RemeshOptions {
     /// the call.
     const MeshData* reference = nullptr;
     int iterations = 5;               ///< split/collapse/flip/smooth iterations
-    int cycles = 3;                   ///< extra flip+smooth cycles
+    int cycles = 3;                   ///< extra collapse+flip+smooth cycles (no splits)
     /// Quality bound (degrees): collapses and moves may lower the local minimum
     /// dihedral angle only while it stays above it.
     double min_angle = 25.0;

@@ -193,7 +193,7 @@ struct RemeshCommand {
                         "Limit size growth: h(y) <= h(x) + (G-1)|x-y| (MMG's hgrad, e.g. 1.3); default off");
         app->add_option("--iterations", options.iterations, "Split/collapse/flip/smooth iterations (default 5)")
             ->check(CLI::NonNegativeNumber);
-        app->add_option("--cycles", options.cycles, "Flip+smooth cycles after the iterations (default 3)")
+        app->add_option("--cycles", options.cycles, "Cycles after the iterations: collapse, flip, smooth, no splits (default 3)")
             ->check(CLI::NonNegativeNumber);
         app->add_option("--min-angle", options.min_angle,
 "Quality bound in degrees (default 25): collapses and moves may lower the local minimum dihedral "

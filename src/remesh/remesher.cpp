@@ -2,7 +2,8 @@
 //
 //   preprocess  imaginary layer, closed complex, feature complex, MLS model
 //   repeat      split long edges, collapse short edges, flip, smooth
-//   then        flip + smooth cycles, sliver removal
+//   then        cycles without splits (collapse short edges, flip, smooth),
+//               sliver removal
 //
 // Thresholds are the paper's: split above 4/3 l, collapse below 4/5 l, with l
 // the local target of each edge (uniform or from a sizing field).
@@ -609,9 +610,18 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
         s.moves = timed(s.smooth_seconds, [&] { return smooth_pass(ctx) + fit_interfaces_to_samples(ctx); });
         record(std::move(s), start);
     }
+    // The cycles flip and smooth, and also collapse the edges still under
+    // 4/5 l (nothing is split any more, and test 2 keeps every new edge within
+    // the collapse limit): the fifth iteration's splits of edges just over
+    // 4/3 l leave halves of 2/3 l that only a collapse removes. Measured
+    // against flip+smooth cycles: edges within [4/5, 4/3] l +0.6 to +1.8
+    // points (t16 1x 87.2 -> 88.7%, hand 1x 88.8 -> 89.7, t16 2x 84.0 ->
+    // 85.8, tinyBoxt 2x 85.4 -> 87.0), the same minimum angles (30.0) and
+    // interface Hausdorff distances, about the same time.
     for (int c = 1; c <= options.cycles; ++c) {
         const auto start = Clock::now();
         RemeshPhaseStats s{.phase = "cycle", .iteration = c};
+        s.collapses = timed(s.collapse_seconds, [&] { return collapse_short_edges(ctx, summary.collapse_attempts); });
         s.flips = timed(s.flip_seconds, [&] { return flip_pass(ctx, kFlipThreshold, options); });
         s.moves = timed(s.smooth_seconds, [&] { return smooth_pass(ctx) + fit_interfaces_to_samples(ctx); });
         record(std::move(s), start);

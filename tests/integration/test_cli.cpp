@@ -317,13 +317,14 @@ TEST(SizingCli, GradedMeshHasFewerTetsAndReportsTheLocalTarget) {
     std::ifstream f(rep);
     const auto report = nlohmann::json::parse(f);
     EXPECT_TRUE(report.contains("edges_within_4/5_4/3_of_local_target")) << report.dump();
-    // the remesher's own record: one entry per phase, and every collapse attempt by outcome
+    // the remesher's own record: one entry per phase, and every collapse attempt of the
+    // iterations and cycles by outcome (sliver removal's collapses are its own)
     ASSERT_TRUE(report.contains("remesh"));
     const auto& run_record = report["remesh"];
     EXPECT_FALSE(run_record["phases"].empty());
     std::size_t done = 0, collapses = 0;
     for (const auto& p : run_record["phases"])
-        if (p["phase"] == "iteration") collapses += p["collapses"].get<std::size_t>();
+        if (p["phase"] == "iteration" || p["phase"] == "cycle") collapses += p["collapses"].get<std::size_t>();
     if (run_record["collapse_attempts"].contains("none")) done = run_record["collapse_attempts"]["none"].get<std::size_t>();
     EXPECT_EQ(done, collapses);
     EXPECT_TRUE(meshcheck("compare " + in.string() + " " + graded.string())["topology_preserved"].get<bool>());
