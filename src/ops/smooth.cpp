@@ -73,44 +73,30 @@ std::optional<Vec3> feature_target(const OpContext& ctx, const VertexStar& star)
     return mid;
 }
 
-std::optional<Vec3> surface_target(const OpContext& ctx, const VertexStar& star) {
-    const Vec3& x = ctx.mesh.position(star.v);
-    Vec3 sum = Vec3::Zero();
-    int count = 0;
-    for (const auto& n : star.neighbors)
-        if (VertexStar::is_boundary_edge(n) && n.label_mask == star.full_mask() && !ctx.mesh.is_dummy(n.w)) {
-            sum += ctx.mesh.position(n.w);
-            ++count;
-        }
-    if (count < 3) return std::nullopt;
-    const Vec3 d = sum / count - x;
-    const Vec3 n = interface_normal(ctx.mesh, star);
-    return project_on_interface(ctx, star, x + d - d.dot(n) * n);
-}
-
-// Half the centroid of the neighbours (Laplacian), half the mean of the
-// points each neighbour q would put v at to make their edge as long as the
-// field asks, relative to the others: q + s l(v, q) (v - q) / |v - q|, s
-// scaling the targets to the ball's mean edge length. The Laplacian alone
-// pulls a vertex towards its farther (coarser) neighbours, so with a varying
-// size the fine side's edges come out long; the second half follows the
-// field's variation (and evens out the lengths around v), not its level,
-// which the splits and collapses set (with the absolute target lengths,
-// coarsening quadDomainCube to 8 voxels kept 5360 tets instead of 932, and a
-// session 4, 2, 1 on hand.mesh ended 4.5 times farther from the input).
-// Within [4/5, 4/3] of the local target with half and half, against the
-// Laplacian alone: hand graded (l_V = 8 l_B, gradation 1.5) 82.5 -> 84.6%,
-// uniform hand 1x 88.2 -> 89.0%, cgal_sphere 89.1 -> 90.4%, tinyBoxt
-// 89.8 -> 90.9%, the minimum dihedral angle unchanged; all the way to the
-// length points, a point more, but hand's minimum fell from 30.0 to 25.9.
-std::optional<Vec3> volume_target(const OpContext& ctx, const VertexStar& star) {
+// Where the neighbours `keep` selects would put v: half their centroid
+// (Laplacian), half the mean of the points each neighbour q would put v at to
+// make their edge as long as the field asks, relative to the others:
+// q + s l(v, q) (v - q) / |v - q|, s scaling the targets to the mean length
+// of these edges. The Laplacian alone pulls a vertex towards its farther
+// (coarser) neighbours, so with a varying size the fine side's edges come out
+// long; the second half follows the field's variation (and evens out the
+// lengths around v), not its level, which the splits and collapses set (with
+// the absolute target lengths, coarsening quadDomainCube to 8 voxels kept
+// 5360 tets instead of 932, and a session 4, 2, 1 on hand.mesh ended 4.5
+// times farther from the input). Volume vertices, within [4/5, 4/3] of the
+// local target with half and half against the Laplacian alone: hand graded
+// (l_V = 8 l_B, gradation 1.5) 82.5 -> 84.6%, uniform hand 1x 88.2 -> 89.0%,
+// cgal_sphere 89.1 -> 90.4%, tinyBoxt 89.8 -> 90.9%, the minimum dihedral
+// angle unchanged; all the way to the length points, a point more, but
+// hand's minimum fell from 30.0 to 25.9. nullopt without neighbours.
+template <class Keep> std::optional<Vec3> balanced_neighbour_point(const OpContext& ctx, const VertexStar& star, Keep keep) {
     constexpr double kLengthWeight = 0.5;
     const Vec3& x = ctx.mesh.position(star.v);
     Vec3 centroid = Vec3::Zero();
     double length_sum = 0, target_sum = 0;
     int count = 0;
     for (const auto& n : star.neighbors) {
-        if (ctx.mesh.is_dummy(n.w)) continue;
+        if (ctx.mesh.is_dummy(n.w) || !keep(n)) continue;
         const Vec3& q = ctx.mesh.position(n.w);
         centroid += q;
         length_sum += (x - q).norm();
@@ -120,17 +106,35 @@ std::optional<Vec3> volume_target(const OpContext& ctx, const VertexStar& star) 
     if (count == 0) return std::nullopt;
     centroid /= count;
     if (!(target_sum > 0) || !(length_sum > 0)) return centroid;
-    // The lengths the field asks for, scaled to the ball's mean edge length.
     const double scale = length_sum / target_sum;
     Vec3 length_points = Vec3::Zero();
     for (const auto& n : star.neighbors) {
-        if (ctx.mesh.is_dummy(n.w)) continue;
+        if (ctx.mesh.is_dummy(n.w) || !keep(n)) continue;
         const Vec3& q = ctx.mesh.position(n.w);
         const Vec3 d = x - q;
         const double len = d.norm();
         length_points += len > 0 ? Vec3(q + scale * ctx.target_at(x, q) / len * d) : x;
     }
     return (1 - kLengthWeight) * centroid + kLengthWeight * length_points / count;
+}
+
+// Surface vertices: the balanced point of their interface neighbours, moved
+// in the tangent plane only, then projected on the MLS surface.
+std::optional<Vec3> surface_target(const OpContext& ctx, const VertexStar& star) {
+    int count = 0;
+    auto on_interface = [&](const VertexStar::Neighbor& n) {
+        return VertexStar::is_boundary_edge(n) && n.label_mask == star.full_mask();
+    };
+    for (const auto& n : star.neighbors) count += on_interface(n) && !ctx.mesh.is_dummy(n.w);
+    if (count < 3) return std::nullopt;
+    const Vec3& x = ctx.mesh.position(star.v);
+    const Vec3 d = *balanced_neighbour_point(ctx, star, on_interface) - x;
+    const Vec3 n = interface_normal(ctx.mesh, star);
+    return project_on_interface(ctx, star, x + d - d.dot(n) * n);
+}
+
+std::optional<Vec3> volume_target(const OpContext& ctx, const VertexStar& star) {
+    return balanced_neighbour_point(ctx, star, [](const VertexStar::Neighbor&) { return true; });
 }
 
 }  // namespace
