@@ -54,10 +54,12 @@ FeatureSet read_feature_file(const std::filesystem::path& path);
 void write_feature_file(const std::filesystem::path& path, const FeatureSet& features);
 std::string format_feature_polylines(const FeatureSet& features);
 
-enum class FeatureDetection { None, Angle, Vsa };
+/// Auto: angle detection, kept only where the creases look like the edges of
+/// a piecewise smooth boundary (src/features/prepare.cpp says how it judges).
+enum class FeatureDetection { None, Angle, Vsa, Auto };
 
 struct FeatureOptions {
-    FeatureDetection detection = FeatureDetection::None;
+    FeatureDetection detection = FeatureDetection::Auto;
     /// Angle (degrees) between the normals of two adjacent outer boundary
     /// facets above which their common edge is a crease (MMG's -ar). With VSA,
     /// adjacent proxy regions whose border has fewer than 3/4 of its edges

@@ -138,7 +138,7 @@ struct RemeshCommand {
     std::string projection = "auto";
     std::string labels;
     bool keep_imaginary = false, no_layer = false, no_slivers = false, quiet = false, session_layer = false;
-    std::string features = "none", feature_curves, write_features;
+    std::string features = "auto", feature_curves, write_features;
     bool no_open_creases = false;
     // sizing fields (mavr/sizing.hpp)
     SizingSpec spec;
@@ -218,9 +218,11 @@ struct RemeshCommand {
         app->add_flag("-q,--quiet", quiet, "No progress on stderr");
         // features (issue 5)
         app->add_option("--features", features,
-                        "Sharp creases of the outer boundary to preserve: none (default), angle (dihedral threshold), "
-                        "vsa (Variational Shape Approximation regions)")
-            ->check(CLI::IsMember({"none", "angle", "vsa"}));
+                        "Sharp creases of the outer boundary to preserve: auto (default: by angle, kept only when "
+                        "every crease bounds a region and none turns sharply, as the edges of a box, a machined part "
+                        "or an image's border), angle (dihedral threshold), vsa (Variational Shape Approximation "
+                        "regions), none")
+            ->check(CLI::IsMember({"none", "angle", "vsa", "auto"}));
         app->add_option("--feature-angle", options.features.angle,
                         "Crease angle in degrees between adjacent boundary facet normals (default 40); with vsa, "
                         "regions whose common border is smoother are merged (0: keep every proxy)")
@@ -307,8 +309,9 @@ struct RemeshCommand {
         options.sliver_removal = !no_slivers;
         if (!quiet) options.progress = &std::cerr;
         options.features.detection = features == "angle" ? FeatureDetection::Angle
-                                     : features == "vsa" ? FeatureDetection::Vsa
-                                                         : FeatureDetection::None;
+                                     : features == "vsa"  ? FeatureDetection::Vsa
+                                     : features == "auto" ? FeatureDetection::Auto
+                                                          : FeatureDetection::None;
         options.features.keep_open_creases = !no_open_creases;
         if (!feature_curves.empty()) options.features.curves = read_feature_file(feature_curves);
         if (!write_features.empty() && !options.features.active())

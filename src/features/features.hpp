@@ -140,6 +140,7 @@ struct Prepared {
     /// only near it where the points were free).
     std::map<std::int32_t, std::vector<Vec3>> curve_geometry;
     std::string summary;
+    bool creases_kept = false;  ///< detected creases were kept (--features auto may keep none)
 };
 /// Runs the feature pre-process on the remesher's mesh (built from `data`,
 /// whose vertex indices it shares). `target` (the remesher's target edge

@@ -55,6 +55,95 @@ std::vector<std::vector<VertexId>> tagged_chains(const EdgeTags& tags, std::vect
     return out;
 }
 
+// --features auto (the default) keeps the creases found by angle only where
+// they look like the edges of a piecewise smooth boundary (a box, a machined
+// part, the border of an image): every crease edge bounds a region and no
+// polyline turns sharply. On faceted scans and low-poly surfaces the creases
+// are open scratches and zig-zags, and keeping them forces slivers
+// (octopus-low at angle 40: 112 of 392 crease edges open, 48 sharp turns on
+// 222 polylines, minimum dihedral 2.6-6.5 degrees instead of 22-30).
+// Measured at angle 40: kept on quadDomainCube and cleaver_spheres_argmax (the
+// image box: interface Hausdorff at 2 / 4 voxels 2.18e-2 / 4.67e-2 -> 6.1e-3 /
+// 6.0e-3 and 2.31e-2 / 3.98e-2 -> 2.10e-2 / 2.36e-2), tinyBoxt and t16 (2x:
+// 1.90e-2 -> 6.8e-3, 1x: 1.98e-2 -> 1.12e-2), minimum dihedral 29.6-30 (the
+// argmax image 25.1-25.8); not kept on octopus-low, cgal_elephant, ircad,
+// hand (its wrist cut is an open crease) and cleaver_spheres (2 open edges, 3
+// sharp turns: kept, its 0.5x run fell from 30.0 to 21.6 degrees).
+// A voxel staircase can pass both (its steps are closed creases meeting at
+// junctions): its polylines are one or two edges long (totalseg: 15275 crease
+// edges on 11044 polylines), a box's are long (quadDomainCube 336 on 12, t16
+// 216 on 21), so at least 4 edges per polyline are asked for too.
+bool looks_piecewise_smooth(std::size_t crease_edges, std::size_t open, std::size_t turns, std::size_t chains) {
+    return chains > 0 && open == 0 && turns == 0 && crease_edges >= 4 * chains;
+}
+
+// Creases of the outer boundary (angle, VSA, or auto): segment it, then label
+// the imaginary tets by region; the region borders become feature polylines
+// (their sharp turns corners) and the open creases tagged polylines.
+void detect_creases(TetMesh& mesh, const FeatureOptions& options, const std::function<double(const Vec3&)>& target,
+                    Prepared& out, std::vector<VertexId>& frozen, std::vector<std::string>& notes) {
+    const OuterBoundary boundary = outer_boundary(mesh);
+    if (boundary.size() == 0) {
+        notes.push_back("no outer boundary next to imaginary tets: no crease detection");
+        return;
+    }
+    const bool automatic = options.detection == FeatureDetection::Auto;
+    std::vector<int> region;
+    std::string how;
+    std::vector<Edge> creases = crease_edges(boundary, options.angle);
+    const std::size_t pruned = prune_short_creases(mesh, creases, target, options.min_crease_length);
+    if (options.detection != FeatureDetection::Vsa) {
+        region = segment_by_creases(boundary, creases);
+        how = fmt::format("{} {:g}", automatic ? "auto, angle" : "angle", options.angle);
+    } else {
+        VsaOptions vsa;
+        vsa.proxies = options.vsa_proxies;
+        if (options.vsa_error > 0) vsa.error = options.vsa_error;
+        vsa.merge_angle = options.angle;
+        const VsaResult r = segment_vsa(boundary, vsa);
+        region = r.region;
+        how = fmt::format("VSA {} proxies (L2,1 error {:.4f}), merged below {:g} deg", r.proxies, r.error, options.angle);
+    }
+    std::vector<Edge> open;
+    if (options.keep_open_creases)  // VSA borders are closed: the open creases are added as tagged polylines
+        open = open_creases(boundary, region, creases);
+    const auto chains = region_border_chains(boundary, region, open);
+    std::vector<VertexId> turns;
+    for (const auto& c : chains) sharp_turns(mesh, c, options.angle > 0 ? options.angle : 40.0, turns);
+    if (automatic && creases.empty()) {
+        notes.push_back(fmt::format("creases by {}: none found", how));
+        return;
+    }
+    if (automatic && !looks_piecewise_smooth(creases.size(), open.size(), turns.size(), chains.size())) {
+        notes.push_back(fmt::format("creases by {}: none kept ({} crease edges, {} of them bounding no region, {} sharp "
+                                    "turns on {} polylines: not the edges of a piecewise smooth boundary; "
+                                    "--features angle keeps them)",
+                                    how, creases.size(), open.size(), turns.size(), chains.size()));
+        return;
+    }
+    for (const auto& c : chains) {
+        out.input_features.polylines.push_back(to_polyline(mesh, c, 0));
+        if (options.freeze_vertices) frozen.insert(frozen.end(), c.begin(), c.end());
+        if (c.front() != c.back()) {
+            out.input_features.corners.push_back(mesh.position(c.front()));
+            out.input_features.corners.push_back(mesh.position(c.back()));
+        }
+    }
+    out.creases_kept = true;
+    out.corners.insert(out.corners.end(), turns.begin(), turns.end());
+    const int regions = region_count(region);
+    LabellingStats stats;
+    if (regions > 1) stats = label_imaginary_tets(mesh, boundary, region);
+    if (!open.empty()) tag_polylines(open, {}, {}, out.tags);
+    notes.push_back(fmt::format("creases by {}: {} regions, {} feature polylines ({} crease edges, {} open crease edges "
+                                "tagged, {} sharp turns made corners, {} crease edges of pieces shorter than "
+                                "{:g} target lengths dropped), {} imaginary critical edges split, "
+                                "{} imaginary tets labelled, {} boundary vertices with a spurious label",
+                                how, regions, chains.size(), creases.size(), open.size(), turns.size(), pruned,
+                                options.min_crease_length, stats.critical_edges_split, stats.tets_labelled,
+                                stats.spurious_vertices));
+}
+
 }  // namespace
 
 Prepared prepare_features(TetMesh& mesh, const MeshData& data, const FeatureOptions& options,
@@ -63,57 +152,7 @@ Prepared prepare_features(TetMesh& mesh, const MeshData& data, const FeatureOpti
     std::vector<std::string> notes;
     std::vector<VertexId> frozen;
 
-    // Closed creases of the outer boundary: segment, then label the imaginary tets.
-    if (options.detection != FeatureDetection::None) {
-        const OuterBoundary boundary = outer_boundary(mesh);
-        if (boundary.size() == 0) {
-            notes.push_back("no outer boundary next to imaginary tets: no crease detection");
-        } else {
-            std::vector<int> region;
-            std::string how;
-            std::vector<Edge> creases = crease_edges(boundary, options.angle);
-            const std::size_t pruned = prune_short_creases(mesh, creases, target, options.min_crease_length);
-            if (options.detection == FeatureDetection::Angle) {
-                region = segment_by_creases(boundary, creases);
-                how = fmt::format("angle {:g}", options.angle);
-            } else {
-                VsaOptions vsa;
-                vsa.proxies = options.vsa_proxies;
-                if (options.vsa_error > 0) vsa.error = options.vsa_error;
-                vsa.merge_angle = options.angle;
-                const VsaResult r = segment_vsa(boundary, vsa);
-                region = r.region;
-                how = fmt::format("VSA {} proxies (L2,1 error {:.4f}), merged below {:g} deg", r.proxies, r.error,
-                                  options.angle);
-            }
-            std::vector<Edge> open;
-            if (options.keep_open_creases)  // VSA borders are closed: the open creases are added as tagged polylines
-                open = open_creases(boundary, region, creases);
-            const auto chains = region_border_chains(boundary, region, open);
-            std::size_t turns = out.corners.size();
-            for (const auto& c : chains) {
-                sharp_turns(mesh, c, options.angle > 0 ? options.angle : 40.0, out.corners);
-                out.input_features.polylines.push_back(to_polyline(mesh, c, 0));
-                if (options.freeze_vertices) frozen.insert(frozen.end(), c.begin(), c.end());
-                if (c.front() != c.back()) {
-                    out.input_features.corners.push_back(mesh.position(c.front()));
-                    out.input_features.corners.push_back(mesh.position(c.back()));
-                }
-            }
-            const int regions = region_count(region);
-            LabellingStats stats;
-            if (regions > 1) stats = label_imaginary_tets(mesh, boundary, region);
-            if (!open.empty()) tag_polylines(open, {}, {}, out.tags);
-            turns = out.corners.size() - turns;
-            notes.push_back(fmt::format("creases by {}: {} regions, {} feature polylines ({} open crease edges "
-                                        "tagged, {} sharp turns made corners, {} crease edges of pieces shorter than "
-                                        "{:g} target lengths dropped), {} imaginary critical edges split, "
-                                        "{} imaginary tets labelled, {} boundary vertices with a spurious label",
-                                        how, regions, chains.size(), open.size(), turns, pruned,
-                                        options.min_crease_length, stats.critical_edges_split,
-                                        stats.tets_labelled, stats.spurious_vertices));
-        }
-    }
+    if (options.detection != FeatureDetection::None) detect_creases(mesh, options, target, out, frozen, notes);
 
     // User polylines and corners.
     std::vector<Edge> user_edges;

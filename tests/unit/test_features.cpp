@@ -777,7 +777,7 @@ TEST(Table2, SplitKeepsTagsAndSmoothingStaysOnThePolyline) {
 // ---- remeshing ---------------------------------------------------------------
 
 TEST(RemeshFeatures, CubeCreasesAndCornersSurvive) {
-    for (auto detection : {FeatureDetection::Angle, FeatureDetection::Vsa}) {
+    for (auto detection : {FeatureDetection::Angle, FeatureDetection::Vsa, FeatureDetection::Auto}) {
         RemeshOptions options;
         options.target_edge_length = 0.3;
         options.iterations = 3;
@@ -862,6 +862,7 @@ TEST(RemeshFeatures, TargetIsGradedTowardsCornersCloserThanIt) {
     options.target_edge_length = 0.3;
     options.iterations = 1;
     options.cycles = 0;
+    options.features.detection = FeatureDetection::None;  // the cube's own creases would be frozen too
     options.features.curves = set;
     options.features.freeze_vertices = true;
     const RemeshResult r = remesh(data, options);
@@ -917,6 +918,29 @@ TEST(FeaturesCli, MalformedFeatureFileAndRoundTrip) {
     const MeshData b = read_mesh(dir / "b.vtu");
     EXPECT_FALSE(b.edges.empty());  // VTK line cells
     EXPECT_GE(b.corners.size(), 8u);
+    std::filesystem::remove_all(dir);
+}
+
+// The default, --features auto, keeps no crease of a faceted low-poly surface
+// (open creases, sharp turns): the output is the one without features.
+TEST(FeaturesCli, AutoKeepsNoCreaseOfAFacetedSurface) {
+    const std::filesystem::path octopus = std::filesystem::path(MAVR_SHARED_DIR) / "data/meshes/octopus-low.mesh";
+    if (!std::filesystem::exists(octopus)) GTEST_SKIP() << "no " << octopus;
+    const auto dir = std::filesystem::temp_directory_path() / "mavr_test_features_auto";
+    std::filesystem::create_directories(dir);
+    const std::string common = " --size-rel 2 --iterations 1 --cycles 0";
+    std::string out;
+    ASSERT_EQ(run_cli("remesh " + octopus.string() + " -o " + (dir / "auto.mesh").string() + common, &out), 0) << out;
+    EXPECT_NE(out.find("creases by auto, angle 40: none kept"), std::string::npos) << out;
+    ASSERT_EQ(run_cli("remesh " + octopus.string() + " -o " + (dir / "none.mesh").string() + common + " -q --features none",
+                      &out),
+              0)
+        << out;
+    auto bytes = [](const std::filesystem::path& p) {
+        std::ifstream f(p, std::ios::binary);
+        return std::string(std::istreambuf_iterator<char>(f), {});
+    };
+    EXPECT_EQ(bytes(dir / "auto.mesh"), bytes(dir / "none.mesh"));
     std::filesystem::remove_all(dir);
 }
 
