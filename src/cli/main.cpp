@@ -380,6 +380,14 @@ struct RemeshCommand {
                 options.projection = result.summary.projection == "PSS"           ? ProjectionMode::Pss
                                      : result.summary.projection == "Hermite PSS" ? ProjectionMode::Hpss
                                                                                   : options.projection;
+            // Later steps keep the creases step 1 found on the input, as curves
+            // (the previous output has no imaginary region to find them in, and
+            // they are the original's creases, not the coarse output's).
+            if (k == 0 && steps > 1 && options.features.detection != FeatureDetection::None &&
+                !result.input_features.polylines.empty()) {
+                options.features.curves = result.input_features;
+                options.features.detection = FeatureDetection::None;
+            }
             topology_ok = topology_ok && diff.empty();
             if (!quiet) {
                 const double within = report.edges_within_local_target ? *report.edges_within_local_target

@@ -921,6 +921,37 @@ TEST(FeaturesCli, MalformedFeatureFileAndRoundTrip) {
     std::filesystem::remove_all(dir);
 }
 
+// A session keeps the creases auto found on the input at every step (later
+// steps get them as curves: a previous output has no imaginary region).
+TEST(FeaturesCli, SessionKeepsTheInputsCreasesAtEveryStep) {
+    const auto dir = std::filesystem::temp_directory_path() / "mavr_test_features_session";
+    std::filesystem::create_directories(dir);
+    const std::string cube = (dir / "cube.mesh").string();
+    write_mesh(cube, cube_grid(6));
+    std::string out;
+    ASSERT_EQ(run_cli("remesh " + cube + " -o " + (dir / "s.mesh").string() + " --size 0.4,0.2 --iterations 2 --cycles 1",
+                      &out),
+              0)
+        << out;
+    EXPECT_NE(out.find("creases by auto, angle 40: 6 regions, 12 feature polylines"), std::string::npos) << out;
+    EXPECT_NE(out.find("feature curves: 12 polylines"), std::string::npos) << out;
+    for (const char* step : {"s.step1.mesh", "s.step2.mesh"}) {
+        const MeshData m = read_mesh(dir / step);
+        ASSERT_FALSE(m.edges.empty()) << step;
+        for (const auto& e : m.edges)
+            for (auto v : e) {
+                const Vec3& p = m.points[v];
+                int on = 0;
+                for (int k = 0; k < 3; ++k) on += (std::abs(p[k]) < 1e-9 || std::abs(p[k] - 1) < 1e-9) ? 1 : 0;
+                EXPECT_GE(on, 2) << step << ": " << p.transpose();
+            }
+        std::set<std::array<double, 3>> corners;
+        for (auto v : m.corners) corners.insert({m.points[v].x(), m.points[v].y(), m.points[v].z()});
+        EXPECT_GE(corners.size(), 8u) << step;
+    }
+    std::filesystem::remove_all(dir);
+}
+
 // The default, --features auto, keeps no crease of a faceted low-poly surface
 // (open creases, sharp turns): the output is the one without features.
 TEST(FeaturesCli, AutoKeepsNoCreaseOfAFacetedSurface) {
