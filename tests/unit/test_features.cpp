@@ -776,6 +776,28 @@ TEST(Table2, SplitKeepsTagsAndSmoothingStaysOnThePolyline) {
 
 // ---- remeshing ---------------------------------------------------------------
 
+namespace {
+
+/// Every feature edge of `m` lies on an edge of the unit cube (and there is one).
+void expect_features_on_unit_cube_edges(const MeshData& m, const std::string& what) {
+    ASSERT_FALSE(m.edges.empty()) << what;
+    for (const auto& e : m.edges)
+        for (auto v : e) {
+            const Vec3& p = m.points[v];
+            int on = 0;
+            for (int k = 0; k < 3; ++k) on += (std::abs(p[k]) < 1e-9 || std::abs(p[k] - 1) < 1e-9) ? 1 : 0;
+            EXPECT_GE(on, 2) << what << ": " << p.transpose();
+        }
+}
+
+std::size_t distinct_corners(const MeshData& m) {
+    std::set<std::array<double, 3>> corners;
+    for (auto v : m.corners) corners.insert({m.points[v].x(), m.points[v].y(), m.points[v].z()});
+    return corners.size();
+}
+
+}  // namespace
+
 TEST(RemeshFeatures, CubeCreasesAndCornersSurvive) {
     for (auto detection : {FeatureDetection::Angle, FeatureDetection::Vsa, FeatureDetection::Auto}) {
         RemeshOptions options;
@@ -786,17 +808,8 @@ TEST(RemeshFeatures, CubeCreasesAndCornersSurvive) {
         const RemeshResult r = remesh(cube_grid(6), options);
         EXPECT_EQ(r.input_features.polylines.size(), 12u);
         // output: feature edges all on cube edges, the 8 corners kept exactly
-        ASSERT_FALSE(r.mesh.edges.empty());
-        for (const auto& e : r.mesh.edges)
-            for (auto v : e) {
-                const Vec3& p = r.mesh.points[v];
-                int on = 0;
-                for (int k = 0; k < 3; ++k) on += (std::abs(p[k]) < 1e-9 || std::abs(p[k] - 1) < 1e-9) ? 1 : 0;
-                EXPECT_GE(on, 2) << p.transpose();
-            }
-        std::set<std::array<double, 3>> corners;
-        for (auto v : r.mesh.corners) corners.insert({r.mesh.points[v].x(), r.mesh.points[v].y(), r.mesh.points[v].z()});
-        EXPECT_EQ(corners.size(), 8u);
+        expect_features_on_unit_cube_edges(r.mesh, "remesh");
+        EXPECT_EQ(distinct_corners(r.mesh), 8u);
         for (Label l : r.mesh.tet_labels) EXPECT_EQ(l, 1);
     }
 }
@@ -937,17 +950,8 @@ TEST(FeaturesCli, SessionKeepsTheInputsCreasesAtEveryStep) {
     EXPECT_NE(out.find("feature curves: 12 polylines"), std::string::npos) << out;
     for (const char* step : {"s.step1.mesh", "s.step2.mesh"}) {
         const MeshData m = read_mesh(dir / step);
-        ASSERT_FALSE(m.edges.empty()) << step;
-        for (const auto& e : m.edges)
-            for (auto v : e) {
-                const Vec3& p = m.points[v];
-                int on = 0;
-                for (int k = 0; k < 3; ++k) on += (std::abs(p[k]) < 1e-9 || std::abs(p[k] - 1) < 1e-9) ? 1 : 0;
-                EXPECT_GE(on, 2) << step << ": " << p.transpose();
-            }
-        std::set<std::array<double, 3>> corners;
-        for (auto v : m.corners) corners.insert({m.points[v].x(), m.points[v].y(), m.points[v].z()});
-        EXPECT_GE(corners.size(), 8u) << step;
+        expect_features_on_unit_cube_edges(m, step);
+        EXPECT_GE(distinct_corners(m), 8u) << step;
     }
     std::filesystem::remove_all(dir);
 }
