@@ -33,6 +33,7 @@
 #include <iterator>
 #include <set>
 #include <sys/wait.h>
+#include <unistd.h>
 
 using namespace mavr;
 
@@ -893,11 +894,15 @@ TEST(RemeshFeatures, TargetIsGradedTowardsCornersCloserThanIt) {
 // ---- command line --------------------------------------------------------------
 
 namespace {
+// Runs the CLI, its stdout and stderr to a log of this test process's own
+// (ctest runs the tests of this file side by side).
 int run_cli(const std::string& args, std::string* output) {
-    const auto log = std::filesystem::temp_directory_path() / "mavr_test_features_cli.log";
+    const auto log = std::filesystem::temp_directory_path() /
+                     ("mavr_test_features_cli." + std::to_string(::getpid()) + ".log");
     const int status = std::system((std::string(MAVR_BINARY) + " " + args + " > " + log.string() + " 2>&1").c_str());
     std::ifstream in(log);
     output->assign(std::istreambuf_iterator<char>(in), {});
+    std::filesystem::remove(log);
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 }  // namespace
