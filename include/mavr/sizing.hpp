@@ -154,6 +154,11 @@ private:
     friend struct SizingBuilder;
 };
 
+/// l_0 of Table 3: the mean length of the edges of the material interfaces
+/// (faces between two labels, at least one of them a material; each edge
+/// once). 0 for a mesh without interfaces.
+double mean_interface_edge_length(const TetMesh& mesh);
+
 /// Limits the node values so that h(y) <= h(x) + (G - 1) |x - y| for every
 /// pair of neighbouring nodes (26-neighbourhood); values only decrease.
 void apply_gradation(std::vector<double>& values, const std::array<int, 3>& dims, double cell, double gradation);

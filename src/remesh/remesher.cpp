@@ -382,22 +382,11 @@ private:
     std::ostream* out_;
 };
 
-double mean_interface_edge_length(const TetMesh& mesh) {
-    std::vector<std::array<VertexId, 2>> edges;
-    mesh.for_each_face([&](TetId t, int i) {
-        const Label l1 = mesh.label(t), l2 = mesh.label(mesh.neighbor(t, i));
-        if (l1 == l2 || std::max(l1, l2) <= 0) return;  // interfaces of the materials only
-        for (int k = 0; k < 3; ++k) {
-            VertexId x = mesh.vertex(t, kTetFace[i][k]), y = mesh.vertex(t, kTetFace[i][(k + 1) % 3]);
-            edges.push_back(x < y ? std::array{x, y} : std::array{y, x});
-        }
-    });
-    std::sort(edges.begin(), edges.end());
-    edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
-    if (edges.empty()) throw Error("mesh has no boundary facet: cannot compute a relative size");
-    double total = 0;
-    for (const auto& e : edges) total += (mesh.position(e[0]) - mesh.position(e[1])).norm();
-    return total / static_cast<double>(edges.size());
+/// l_0 for --size-rel (Table 3); a mesh without interfaces has none.
+double relative_size_base(const TetMesh& mesh) {
+    const double l0 = mean_interface_edge_length(mesh);
+    if (!(l0 > 0)) throw Error("mesh has no boundary facet: cannot compute a relative size");
+    return l0;
 }
 
 /// Corners closer to each other than the target (frozen curve points, user
@@ -461,7 +450,7 @@ SizingFunction graded_towards_corners(SizingFunction target, const TetMesh& mesh
 }  // namespace
 
 double mean_boundary_edge_length(const MeshData& data) {
-    return mean_interface_edge_length(TetMesh::from_mesh_data(data));
+    return relative_size_base(TetMesh::from_mesh_data(data));
 }
 
 RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const RemeshOutputOptions& output) {
@@ -492,7 +481,7 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
     std::optional<TetMesh> reference_mesh;
     if (options.reference) reference_mesh.emplace(TetMesh::from_mesh_data(*options.reference));
     const TetMesh& model = reference_mesh ? *reference_mesh : mesh;
-    const double uniform = options.relative_size > 0 ? options.relative_size * mean_interface_edge_length(model)
+    const double uniform = options.relative_size > 0 ? options.relative_size * relative_size_base(model)
                                                      : options.target_edge_length;
     summary.target_edge_length = uniform;
     SizingFunction target = options.sizing;

@@ -130,24 +130,6 @@ std::vector<std::array<Vec3, 3>> interface_facets(const TetMesh& mesh) {
     return facets;
 }
 
-double mean_edge_length(const TetMesh& mesh) {
-    std::vector<std::array<std::uint32_t, 2>> edges;
-    mesh.for_each_face([&](TetId t, int i) {
-        const Label l1 = mesh.label(t), l2 = mesh.label(mesh.neighbor(t, i));
-        if (l1 == l2 || std::max(l1, l2) <= 0) return;
-        for (int k = 0; k < 3; ++k) {
-            std::uint32_t x = mesh.vertex(t, kTetFace[i][k]).value, y = mesh.vertex(t, kTetFace[i][(k + 1) % 3]).value;
-            edges.push_back(x < y ? std::array{x, y} : std::array{y, x});
-        }
-    });
-    std::sort(edges.begin(), edges.end());
-    edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
-    if (edges.empty()) return 0.0;
-    double total = 0;
-    for (const auto& e : edges) total += (mesh.position(VertexId(e[0])) - mesh.position(VertexId(e[1]))).norm();
-    return total / static_cast<double>(edges.size());
-}
-
 /// Unsigned distance from every node to the facets.
 ///
 /// Nodes of the cells the facets' boxes touch (the band around the surface)
@@ -258,6 +240,24 @@ std::vector<double> distances(const GridGeometry& g, const std::vector<std::arra
 }
 
 }  // namespace
+
+double mean_interface_edge_length(const TetMesh& mesh) {
+    std::vector<std::array<std::uint32_t, 2>> edges;
+    mesh.for_each_face([&](TetId t, int i) {
+        const Label l1 = mesh.label(t), l2 = mesh.label(mesh.neighbor(t, i));
+        if (l1 == l2 || std::max(l1, l2) <= 0) return;
+        for (int k = 0; k < 3; ++k) {
+            std::uint32_t x = mesh.vertex(t, kTetFace[i][k]).value, y = mesh.vertex(t, kTetFace[i][(k + 1) % 3]).value;
+            edges.push_back(x < y ? std::array{x, y} : std::array{y, x});
+        }
+    });
+    std::sort(edges.begin(), edges.end());
+    edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+    if (edges.empty()) return 0.0;
+    double total = 0;
+    for (const auto& e : edges) total += (mesh.position(VertexId(e[0])) - mesh.position(VertexId(e[1]))).norm();
+    return total / static_cast<double>(edges.size());
+}
 
 // ---- SizingRegion / SizingSpec ---------------------------------------------
 
@@ -409,7 +409,7 @@ SizingField SizingField::build(const TetMesh& mesh, const SizingSpec& spec) {
         rasterize_tet(g, mesh.corners(t), [&](std::size_t n, const Eigen::Vector4d&) { labels[n] = l; });
     });
 
-    stats.l0 = mean_edge_length(mesh);
+    stats.l0 = mean_interface_edge_length(mesh);
     auto need_l0 = [&](const char* what) {
         if (!(stats.l0 > 0)) throw Error(fmt::format("{}: the mesh has no interface edge to compute l_0 from", what));
         return stats.l0;
