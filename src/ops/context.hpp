@@ -45,11 +45,6 @@ struct OpContext {
     VertexStar scratch[2];
     /// The cavity plan reused by the operations.
     CavityPlan plan;
-    /// Test 2 of a collapse that moves or keeps a volume vertex: no new edge
-    /// longer than this many local targets (the driver sets it, remesher.cpp
-    /// says why; collapse.cpp keeps the paper's 4/3 between interface, feature
-    /// and corner vertices).
-    double collapse_length_limit = 4.0 / 3.0;
 
     VertexKind kind(VertexId v) const { return kinds[v.index()]; }
     void set_kind(VertexId v, VertexKind k) {

@@ -573,18 +573,7 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
         summary.phases.push_back(std::move(s));
     };
 
-    // The loop (section 3.1). Test 2 of the collapses that move or keep a
-    // volume vertex allows new edges up to kCollapseLengthLimit targets, not
-    // the split threshold 4/3: with 4/3 a collapse whose new edges come out
-    // just over 4/3 is refused although the smoothing that follows shortens
-    // them (or the next split pass halves them), and the short edges stay
-    // (hand.mesh 1x: 15% of the edges under 4/5 l, 1% over 4/3 l, 83.7%
-    // within). Within [4/5, 4/3] at 1x / 2x with 1.4 (bench/RESULTS.md):
-    // hand 88.0 / 86.7% (was 83.4 / 81.4), t16 85.9 / 84.3 (81.8 / 77.6),
-    // cgal_sphere 88.4 / 80.9 (85.0 / 82.0). 1.45 and 1.5 gave 1-2 points
-    // more but a 24.2 degree tet on cleaver_spheres_argmax at 2 voxels.
-    constexpr double kCollapseLengthLimit = 1.4;
-    ctx.collapse_length_limit = kCollapseLengthLimit;
+    // The loop (section 3.1).
     constexpr double kFlipThreshold = 0.5;  // sin(30 deg): tets worth flipping around
     for (int it = 1; it <= options.iterations; ++it) {
         const auto start = Clock::now();
