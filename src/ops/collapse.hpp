@@ -5,17 +5,18 @@
 // condition S(e) = S(moving vertex) completes it. A collapse is then checked
 // fully before anything changes:
 //   - the paper's test 1: every updated tet keeps a positive volume (exact),
-//   - the paper's test 2: no new edge longer than 4/3 of its target,
+//   - the paper's test 2: no new edge longer than 4/3 of its target (1.4 where
+//     a volume vertex moves or stays: test2_limit in collapse.cpp says why),
 //   - the paper's tests 3 and 4 and the link condition (Dey et al. 1999) in
 //     the whole closed complex, in the complex of boundary facets and in the
 //     graph of feature edges: together they forbid every collapse that would
 //     change the topology of a material, an interface, a 1-junction or a corner
 //     (a non-boundary facet with three boundary edges fails the boundary link
 //     test, a boundary facet with three feature edges the feature link test),
-//   - applied in place: the shell goes, its outer faces are glued pairwise,
-//     the other tets of the moving vertex's ball get the surviving vertex,
 //   - quality: the local minimum may drop only while it stays acceptable.
-// Failures are named by CollapseFailure.
+// Failures are named by CollapseFailure. A collapse that passes is applied in
+// place: the shell goes, its outer faces are glued pairwise, the other tets of
+// the moving vertex's ball get the surviving vertex.
 #pragma once
 
 #include "ops/context.hpp"
