@@ -87,6 +87,12 @@ struct FeatureOptions {
     bool active() const {
         return detection != FeatureDetection::None || use_input_features || !curves.empty();
     }
+    /// Features the user asked for by name (auto, the default, only counts
+    /// when it keeps creases).
+    bool requested() const {
+        return use_input_features || !curves.empty() ||
+               (detection != FeatureDetection::None && detection != FeatureDetection::Auto);
+    }
 };
 
 }  // namespace mavr

@@ -92,6 +92,10 @@ void detect_creases(TetMesh& mesh, const FeatureOptions& options, const std::fun
     std::string how;
     std::vector<Edge> creases = crease_edges(boundary, options.angle);
     const std::size_t pruned = prune_short_creases(mesh, creases, target, options.min_crease_length);
+    if (automatic && creases.empty()) {
+        notes.push_back(fmt::format("creases by auto, angle {:g}: none found", options.angle));
+        return;
+    }
     if (options.detection != FeatureDetection::Vsa) {
         region = segment_by_creases(boundary, creases);
         how = fmt::format("{} {:g}", automatic ? "auto, angle" : "angle", options.angle);
@@ -110,10 +114,6 @@ void detect_creases(TetMesh& mesh, const FeatureOptions& options, const std::fun
     const auto chains = region_border_chains(boundary, region, open);
     std::vector<VertexId> turns;
     for (const auto& c : chains) sharp_turns(mesh, c, options.angle > 0 ? options.angle : 40.0, turns);
-    if (automatic && creases.empty()) {
-        notes.push_back(fmt::format("creases by {}: none found", how));
-        return;
-    }
     if (automatic && !looks_piecewise_smooth(creases.size(), open.size(), turns.size(), chains.size())) {
         notes.push_back(fmt::format("creases by {}: none kept ({} crease edges, {} of them bounding no region, {} sharp "
                                     "turns on {} polylines: not the edges of a piecewise smooth boundary; "

@@ -88,8 +88,10 @@ std::optional<Vec3> feature_target(const OpContext& ctx, const VertexStar& star)
 // (l_V = 8 l_B, gradation 1.5) 82.5 -> 84.6%, uniform hand 1x 88.2 -> 89.0%,
 // cgal_sphere 89.1 -> 90.4%, tinyBoxt 89.8 -> 90.9%, the minimum dihedral
 // angle unchanged; all the way to the length points, a point more, but
-// hand's minimum fell from 30.0 to 25.9. nullopt without neighbours.
-template <class Keep> std::optional<Vec3> balanced_neighbour_point(const OpContext& ctx, const VertexStar& star, Keep keep) {
+// hand's minimum fell from 30.0 to 25.9. nullopt with fewer than
+// `min_neighbors` of them.
+template <class Keep>
+std::optional<Vec3> balanced_neighbour_point(const OpContext& ctx, const VertexStar& star, Keep keep, int min_neighbors) {
     constexpr double kLengthWeight = 0.5;
     const Vec3& x = ctx.mesh.position(star.v);
     Vec3 centroid = Vec3::Zero();
@@ -103,7 +105,7 @@ template <class Keep> std::optional<Vec3> balanced_neighbour_point(const OpConte
         target_sum += ctx.target_at(x, q);
         ++count;
     }
-    if (count == 0) return std::nullopt;
+    if (count == 0 || count < min_neighbors) return std::nullopt;
     centroid /= count;
     if (!(target_sum > 0) || !(length_sum > 0)) return centroid;
     const double scale = length_sum / target_sum;
@@ -121,20 +123,19 @@ template <class Keep> std::optional<Vec3> balanced_neighbour_point(const OpConte
 // Surface vertices: the balanced point of their interface neighbours, moved
 // in the tangent plane only, then projected on the MLS surface.
 std::optional<Vec3> surface_target(const OpContext& ctx, const VertexStar& star) {
-    int count = 0;
     auto on_interface = [&](const VertexStar::Neighbor& n) {
         return VertexStar::is_boundary_edge(n) && n.label_mask == star.full_mask();
     };
-    for (const auto& n : star.neighbors) count += on_interface(n) && !ctx.mesh.is_dummy(n.w);
-    if (count < 3) return std::nullopt;
+    const std::optional<Vec3> balanced = balanced_neighbour_point(ctx, star, on_interface, 3);
+    if (!balanced) return std::nullopt;
     const Vec3& x = ctx.mesh.position(star.v);
-    const Vec3 d = *balanced_neighbour_point(ctx, star, on_interface) - x;
+    const Vec3 d = *balanced - x;
     const Vec3 n = interface_normal(ctx.mesh, star);
     return project_on_interface(ctx, star, x + d - d.dot(n) * n);
 }
 
 std::optional<Vec3> volume_target(const OpContext& ctx, const VertexStar& star) {
-    return balanced_neighbour_point(ctx, star, [](const VertexStar::Neighbor&) { return true; });
+    return balanced_neighbour_point(ctx, star, [](const VertexStar::Neighbor&) { return true; }, 1);
 }
 
 }  // namespace

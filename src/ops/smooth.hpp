@@ -1,11 +1,11 @@
 // Feature-preserving vertex relocation (Faraj et al. 2016, section 4.5).
 //   feature vertices: towards the midpoint of their two 1-junction
 //     neighbours, then back onto the input curve;
-//   surface vertices: tangential Laplacian over the one-ring neighbours that
-//     meet the similarity or inclusion condition (same 2-junction), then MLS
-//     projection on that 2-junction's model;
-//   volume vertices: half the Laplacian over all neighbours, half the
-//     positions that would give each neighbour edge its target length.
+//   surface vertices: half the Laplacian over the one-ring neighbours that
+//     meet the similarity or inclusion condition (same 2-junction), half the
+//     positions that would give each of those edges its target length, moved
+//     in the tangent plane, then MLS projection on that 2-junction's model;
+//   volume vertices: the same over all neighbours, without the plane.
 // Each move is checked: no tet may invert (exact), and the local minimum
 // quality may drop only while it stays acceptable; otherwise the step is
 // halved (twice) before the vertex is left where it is.
@@ -21,6 +21,8 @@ enum class SmoothResult { Moved, Frozen, NotEditable, NoTarget, Rejected };
 /// also when it keeps it acceptable (QualityBounds::acceptable).
 enum class MoveAcceptance { Improving, Acceptable };
 
+/// Unless it returns Frozen, `scratch` holds v's star on return (built before
+/// any move: still valid when v did not move).
 SmoothResult smooth_vertex(OpContext& ctx, VertexId v, VertexStar& scratch,
                            MoveAcceptance acceptance = MoveAcceptance::Acceptable);
 

@@ -618,10 +618,7 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
     result.mesh = mesh.to_mesh_data({.keep_background = output.keep_imaginary, .vertex_map = &vertex_map});
     // The output holds the preserved features when they were asked for, or
     // when the default --features auto kept the input's creases.
-    const FeatureOptions& fo = options.features;
-    const bool features_requested = fo.use_input_features || !fo.curves.empty() ||
-                                    (fo.detection != FeatureDetection::None && fo.detection != FeatureDetection::Auto);
-    if (features_requested || feature_prep.creases_kept) {
+    if (options.features.requested() || feature_prep.creases_kept) {
         features::export_features(mesh, kinds, feature_prep.tags, feature_prep.corners, vertex_map, result.mesh);
         result.input_features = std::move(feature_prep.input_features);
     }

@@ -116,9 +116,10 @@ bool try_moves(OpContext& ctx, TetId t, VertexStar& star) {
         const VertexId v = mesh.vertex(t, i);
         const VertexKind kind = ctx.kind(v);
         if (kind == VertexKind::Corner || kind == VertexKind::Feature) continue;
-        if (ops::smooth_vertex(ctx, v, star, ops::MoveAcceptance::Improving) == ops::SmoothResult::Moved) return true;
-        build_star(mesh, v, star, ctx.tags);
-        if (std::any_of(star.ball.begin(), star.ball.end(), [&](TetId u) { return !ctx.editable(u); })) continue;
+        // (smooth_vertex leaves v's star in `star`; corners are skipped above)
+        const ops::SmoothResult smoothed = ops::smooth_vertex(ctx, v, star, ops::MoveAcceptance::Improving);
+        if (smoothed == ops::SmoothResult::Moved) return true;
+        if (smoothed == ops::SmoothResult::NotEditable) continue;
         if (ops::optimize_vertex(ctx, star)) return true;
         const auto& f = kTetFace[i];
         Vec3 n = (c[f[2]] - c[f[0]]).cross(c[f[1]] - c[f[0]]).normalized();  // towards v
