@@ -380,12 +380,13 @@ struct RemeshCommand {
                 options.projection = result.summary.projection == "PSS"           ? ProjectionMode::Pss
                                      : result.summary.projection == "Hermite PSS" ? ProjectionMode::Hpss
                                                                                   : options.projection;
-            // Later steps keep the creases step 1 found on the input, as curves
-            // (the previous output has no imaginary region to find them in, and
-            // they are the original's creases, not the coarse output's).
-            if (k == 0 && steps > 1 && options.features.detection != FeatureDetection::None &&
-                !result.input_features.polylines.empty()) {
-                options.features.curves = result.input_features;
+            // Later steps keep the creases step 1 found on the input (or the
+            // remesher on the reference), as curves, or none when it found
+            // none: a step from a previous output would otherwise look for
+            // them on the reference again (its imaginary layer and the
+            // detection: 0.6 s of hand's 1.0 s step 2).
+            if (k == 0 && steps > 1 && options.features.detection != FeatureDetection::None) {
+                if (!result.input_features.polylines.empty()) options.features.curves = result.input_features;
                 options.features.detection = FeatureDetection::None;
             }
             topology_ok = topology_ok && diff.empty();

@@ -9,6 +9,7 @@
 #include <mavr/tet_mesh.hpp>
 
 #include <functional>
+#include <optional>
 #include <vector>
 
 namespace mavr {
@@ -26,6 +27,18 @@ struct QualityBounds {
     double acceptable = 0.342;
     /// A flip must improve the local minimum by at least this much.
     double flip_gain = 1e-3;
+    /// Sessions: the bound of a smoothing move that puts a boundary vertex
+    /// found off its model back onto it (smooth.hpp); none: the acceptable
+    /// bound, as for every move. The driver sets sin(10 degrees) for a step
+    /// from a previous output: its coarse interfaces' chords leave split
+    /// vertices off the original's surface, and at the acceptable bound many
+    /// never get back (t16, session 4, 2, 1: 18 vertices of its small inner
+    /// interfaces 0.01-0.034 off, Hausdorff 1.31e-2 against the direct run's
+    /// 1.10e-2; with it 1.12e-2, the minimum dihedral angle still 30.0). Not
+    /// for runs from the input, whose vertices start on it: there only the
+    /// PSS model of a voxel staircase is away from them, and the lower bound
+    /// cost quality (cleaver_spheres_argmax at 2 voxels 25.8 -> 24.1 degrees).
+    std::optional<double> restoring;
 };
 
 struct OpContext {

@@ -48,10 +48,27 @@ Vec3 interface_normal(const TetMesh& mesh, const VertexStar& star) {
     return len > 0 ? Vec3(n / len) : Vec3::Zero();
 }
 
+std::optional<Vec3> project_on_model(const OpContext& ctx, const VertexStar& star, const Vec3& p) {
+    switch (ctx.kind(star.v)) {
+        case VertexKind::Surface:
+            if (!ctx.mls || star.labels.size() != 2) return std::nullopt;
+            return ctx.mls->project(p, InterfaceKey{star.labels[0], star.labels[1]});
+        case VertexKind::Feature: {
+            if (!ctx.curves) return std::nullopt;
+            std::int32_t tag = 0;  // a tagged polyline's vertices go onto that input polyline
+            for (const auto& n : star.neighbors)
+                if (VertexStar::is_feature_edge(n) && n.tag != 0) tag = n.tag;
+            return ctx.curves->project(tag != 0 ? EdgeTags::curve_key(tag) : star.labels, p);
+        }
+        case VertexKind::Corner:
+        case VertexKind::Volume: break;
+    }
+    return std::nullopt;
+}
+
 Vec3 project_on_interface(const OpContext& ctx, const VertexStar& star, const Vec3& p) {
-    if (!ctx.mls || star.labels.size() != 2) return p;
-    if (auto q = ctx.mls->project(p, InterfaceKey{star.labels[0], star.labels[1]})) return *q;
-    return p;
+    if (ctx.kind(star.v) != VertexKind::Surface) return p;
+    return project_on_model(ctx, star, p).value_or(p);
 }
 
 namespace {
@@ -59,18 +76,14 @@ namespace {
 std::optional<Vec3> feature_target(const OpContext& ctx, const VertexStar& star) {
     Vec3 sum = Vec3::Zero();
     int count = 0;
-    std::int32_t tag = 0;
     for (const auto& n : star.neighbors)
         if (VertexStar::is_feature_edge(n) && !ctx.mesh.is_dummy(n.w)) {
             sum += ctx.mesh.position(n.w);
             ++count;
-            tag = n.tag;
         }
     if (count != 2) return std::nullopt;
     const Vec3 mid = sum / 2.0;
-    if (ctx.curves)  // a tagged polyline's vertices go back onto that input polyline
-        if (auto p = ctx.curves->project(tag != 0 ? EdgeTags::curve_key(tag) : star.labels, mid)) return *p;
-    return mid;
+    return project_on_model(ctx, star, mid).value_or(mid);
 }
 
 // Where the neighbours `keep` selects would put v: half their centroid
@@ -138,17 +151,17 @@ std::optional<Vec3> volume_target(const OpContext& ctx, const VertexStar& star) 
     return balanced_neighbour_point(ctx, star, [](const VertexStar::Neighbor&) { return true; }, 1);
 }
 
-}  // namespace
-
-bool try_move(OpContext& ctx, const VertexStar& star, const Vec3& target, MoveAcceptance acceptance) {
+// The checked move with its back-off: accepted when the ball's minimum
+// quality ends at least at `bound` (none: never) or above where it was.
+bool move_within(OpContext& ctx, const VertexStar& star, const Vec3& target, std::optional<double> bound) {
     const Vec3 x = ctx.mesh.position(star.v);
-    std::optional<double> old_quality;  // computed only when the acceptable bound does not decide
+    std::optional<double> old_quality;  // computed only when the bound does not decide
     double lambda = 1.0;
     for (int attempt = 0; attempt < 3; ++attempt, lambda *= 0.5) {
         const Vec3 p = x + lambda * (target - x);
         const double q = ball_quality(ctx.mesh, star, p);
         if (q < 0) continue;
-        const bool acceptable = acceptance == MoveAcceptance::Acceptable && q >= ctx.quality.acceptable;
+        const bool acceptable = bound && q >= *bound;
         if (!acceptable && !old_quality) old_quality = ball_quality(ctx.mesh, star, x);
         if (acceptable || q > *old_quality) {
             ctx.mesh.set_position(star.v, p);
@@ -156,6 +169,23 @@ bool try_move(OpContext& ctx, const VertexStar& star, const Vec3& target, MoveAc
         }
     }
     return false;
+}
+
+/// Off its model by more than this times the local target, a boundary vertex
+/// moves under QualityBounds::restoring (when set).
+constexpr double kOffModel = 0.1;
+
+bool off_model(const OpContext& ctx, const VertexStar& star) {
+    const Vec3& x = ctx.mesh.position(star.v);
+    const std::optional<Vec3> on = project_on_model(ctx, star, x);
+    return on && (*on - x).norm() > kOffModel * ctx.target(x);
+}
+
+}  // namespace
+
+bool try_move(OpContext& ctx, const VertexStar& star, const Vec3& target, MoveAcceptance acceptance) {
+    return move_within(ctx, star, target,
+                       acceptance == MoveAcceptance::Acceptable ? std::optional(ctx.quality.acceptable) : std::nullopt);
 }
 
 SmoothResult smooth_vertex(OpContext& ctx, VertexId v, VertexStar& star, MoveAcceptance acceptance) {
@@ -172,7 +202,11 @@ SmoothResult smooth_vertex(OpContext& ctx, VertexId v, VertexStar& star, MoveAcc
         case VertexKind::Corner: break;
     }
     if (!target) return SmoothResult::NoTarget;
-    return try_move(ctx, star, *target, acceptance) ? SmoothResult::Moved : SmoothResult::Rejected;
+    std::optional<double> bound;
+    if (acceptance == MoveAcceptance::Acceptable)
+        bound = ctx.quality.restoring && kind != VertexKind::Volume && off_model(ctx, star) ? *ctx.quality.restoring
+                                                                                            : ctx.quality.acceptable;
+    return move_within(ctx, star, *target, bound) ? SmoothResult::Moved : SmoothResult::Rejected;
 }
 
 bool optimize_vertex(OpContext& ctx, const VertexStar& star) {

@@ -8,10 +8,15 @@
 //   volume vertices: the same over all neighbours, without the plane.
 // Each move is checked: no tet may invert (exact), and the local minimum
 // quality may drop only while it stays acceptable; otherwise the step is
-// halved (twice) before the vertex is left where it is.
+// halved (twice) before the vertex is left where it is. In a session step, a
+// boundary vertex found off its model by more than a tenth of the target (a
+// split of the previous output's coarse interface left it on a chord) goes
+// back under the lower bound QualityBounds::restoring.
 #pragma once
 
 #include "ops/context.hpp"
+
+#include <optional>
 
 namespace mavr::ops {
 
@@ -26,6 +31,11 @@ enum class MoveAcceptance { Improving, Acceptable };
 SmoothResult smooth_vertex(OpContext& ctx, VertexId v, VertexStar& scratch,
                            MoveAcceptance acceptance = MoveAcceptance::Acceptable);
 
+/// Where p is on the input's model of star.v's stratum: the MLS surface of a
+/// surface vertex's 2-junction, the input curve of a feature vertex (its
+/// tagged polyline, else its 1-junction); nullopt for corners and volume
+/// vertices, without a model, or where the model has no point near p.
+std::optional<Vec3> project_on_model(const OpContext& ctx, const VertexStar& star, const Vec3& p);
 /// Projects p onto the 2-junction of a surface vertex (identity otherwise).
 Vec3 project_on_interface(const OpContext& ctx, const VertexStar& star, const Vec3& p);
 /// The unit normal of the interface at a surface vertex (lo -> hi label).

@@ -1,6 +1,5 @@
 #include "remesh/interface_fit.hpp"
 
-#include "geometry/feature_curves.hpp"
 #include "geometry/mls.hpp"
 #include "geometry/triangle_tree.hpp"
 #include "ops/smooth.hpp"
@@ -52,27 +51,6 @@ struct Miss {
     VertexId vertex;
     InterfaceKey key;
 };
-
-/// Where vertex v (its star built) goes to be on the model at the sample: the
-/// MLS surface of its interface, or its 1-junction curve; nullopt for other
-/// vertices or when the model has nothing there.
-std::optional<Vec3> on_model(const ops::OpContext& ctx, const VertexStar& star, const Vec3& sample) {
-    switch (ctx.kind(star.v)) {
-        case VertexKind::Surface:
-            if (star.labels.size() != 2) return std::nullopt;
-            return ctx.mls->project(sample, InterfaceKey{star.labels[0], star.labels[1]});
-        case VertexKind::Feature: {
-            if (!ctx.curves) return std::nullopt;
-            std::int32_t tag = 0;
-            for (const auto& n : star.neighbors)
-                if (VertexStar::is_feature_edge(n) && n.tag != 0) tag = n.tag;
-            return ctx.curves->project(tag != 0 ? EdgeTags::curve_key(tag) : star.labels, sample);
-        }
-        case VertexKind::Corner:
-        case VertexKind::Volume: break;
-    }
-    return std::nullopt;
-}
 
 /// The two-sided error of the interface `key` around v with v at p: the
 /// largest distance from the samples to the facets of v of that interface,
@@ -183,7 +161,7 @@ std::size_t fit_interfaces_to_samples(ops::OpContext& ctx, const InterfaceFitOpt
         if (moved[v.index()]) continue;
         build_star(mesh, v, star, ctx.tags);
         if (std::any_of(star.ball.begin(), star.ball.end(), [&](TetId t) { return !ctx.editable(t); })) continue;
-        const std::optional<Vec3> target = on_model(ctx, star, farthest.sample);
+        const std::optional<Vec3> target = ops::project_on_model(ctx, star, farthest.sample);
         if (!target) continue;
         // Only a move that lowers the two-sided error around v: sliding a
         // vertex along the surface towards a sample (the corner of a small

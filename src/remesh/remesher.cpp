@@ -42,6 +42,12 @@ namespace mavr {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+/// Session steps: the quality bound of the moves that bring a boundary
+/// vertex found off the original's model back onto it, sin(10 degrees)
+/// (ops::QualityBounds::restoring says why).
+constexpr double kRestoringSine = 0.17364817766693033;
+
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 struct EdgeCandidate {
@@ -362,6 +368,43 @@ MlsModel reference_mls(const TetMesh& reference, const TetMesh& mesh, const MlsO
     return MlsModel::build(points, facets, o);
 }
 
+// The creases of the reference, found by the requested detection on the
+// reference itself (with its imaginary layer, where they are looked for), as
+// polylines at the reference's own positions: the mesh being remeshed, a
+// previous output, has no imaginary region to find them in, and its
+// boundary's creases are the coarse output's, not the original's.
+features::Prepared reference_creases(const MeshData& reference, const FeatureOptions& options,
+                                     const SizingFunction& target) {
+    MeshData data = reference;
+    add_imaginary_layer(data);  // whether or not the mesh being remeshed gets one
+    TetMesh mesh = TetMesh::from_mesh_data(data);
+    FeatureOptions detection = options;
+    detection.curves = {};
+    detection.use_input_features = false;
+    return features::prepare_features(mesh, data, detection, target);
+}
+
+// The feature options for the mesh being remeshed. Sessions: detected creases
+// come from the reference and join the user's curves (`found`: the
+// reference's creases, their summary in `note`).
+FeatureOptions session_feature_options(const RemeshOptions& options, const SizingFunction& target, FeatureSet& found,
+                                       std::string& note) {
+    FeatureOptions f = options.features;
+    if (!options.reference || f.detection == FeatureDetection::None) return f;
+    features::Prepared creases = reference_creases(*options.reference, options.features, target);
+    note = "reference: " + creases.summary;
+    found = std::move(creases.input_features);
+    f.detection = FeatureDetection::None;
+    if (found.empty()) return f;
+    if (f.curves.source.empty()) f.curves.source = "the reference's creases";
+    else f.curves.source += " and the reference's creases";
+    f.curves.corner_lines.resize(f.curves.corners.size(), 0);
+    f.curves.polylines.insert(f.curves.polylines.end(), found.polylines.begin(), found.polylines.end());
+    f.curves.corners.insert(f.curves.corners.end(), found.corners.begin(), found.corners.end());
+    f.curves.corner_lines.resize(f.curves.corners.size(), 0);
+    return f;
+}
+
 const char* projection_name(Projection p) {
     switch (p) {
         case Projection::Pss: return "PSS";
@@ -506,11 +549,35 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
     summary.sizing = target;
     // Features (issue 5): creases label the imaginary tets, user polylines become tagged edges.
     features::Prepared feature_prep;
-    if (options.features.active()) {
-        feature_prep = features::prepare_features(mesh, data, options.features, target);
+    FeatureSet reference_features;
+    std::string reference_note;
+    FeatureOptions feature_options = session_feature_options(options, target, reference_features, reference_note);
+    if (!reference_note.empty()) progress.line("features: {}", reference_note);
+    if (!reference_features.empty()) {
+        // A previous output remeshed without features has lost the
+        // reference's creases (rounded corners far from the mesh): the run
+        // goes on without them rather than failing.
+        TetMesh before = mesh;
+        try {
+            feature_prep = features::prepare_features(mesh, data, feature_options, target);
+        } catch (const Error& e) {
+            mesh = std::move(before);
+            reference_note += fmt::format("; not embedded, remeshed without them ({})", e.what());
+            progress.line("features: the reference's creases cannot be embedded in this mesh ({}): remeshing without them",
+                          e.what());
+            reference_features = {};
+            feature_options = options.features;
+            feature_options.detection = FeatureDetection::None;
+        }
+    }
+    if (reference_features.empty() && feature_options.active()) {
+        feature_prep = features::prepare_features(mesh, data, feature_options, target);
+    }
+    if (feature_options.active()) {
         summary.features = feature_prep.summary;
         progress.line("features: {}", summary.features);
     }
+    if (!reference_note.empty()) summary.features = reference_note + (summary.features.empty() ? "" : "; " + summary.features);
     std::vector<VertexKind> kinds = classify_all(mesh, &feature_prep.tags);
     features::apply_corners(feature_prep, kinds);
     if (!feature_prep.corners.empty()) {
@@ -547,7 +614,8 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
                        .editable_label = {},
                        .mls = &mls,
                        .curves = &curves,
-                       .quality = {.acceptable = std::sin(options.min_angle * 3.14159265358979323846 / 180.0)},
+                       .quality = {.acceptable = std::sin(options.min_angle * 3.14159265358979323846 / 180.0),
+                                   .restoring = options.reference ? std::optional(kRestoringSine) : std::nullopt},
                        .tags = feature_prep.tags.empty() ? nullptr : &feature_prep.tags,
                        .scratch = {},
                        .plan = {}};
@@ -618,9 +686,11 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
     result.mesh = mesh.to_mesh_data({.keep_background = output.keep_imaginary, .vertex_map = &vertex_map});
     // The output holds the preserved features when they were asked for, or
     // when the default --features auto kept the input's creases.
-    if (options.features.requested() || feature_prep.creases_kept) {
+    if (feature_options.requested() || feature_prep.creases_kept) {
         features::export_features(mesh, kinds, feature_prep.tags, feature_prep.corners, vertex_map, result.mesh);
-        result.input_features = std::move(feature_prep.input_features);
+        // the original's features: with a reference, its creases where they lie on it, and the user's curves
+        result.input_features = reference_features.empty() ? std::move(feature_prep.input_features)
+                                                          : std::move(feature_options.curves);
     }
     summary.output_tets = result.mesh.tets.size();
     summary.seconds = seconds_since(t0);

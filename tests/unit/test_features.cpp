@@ -961,6 +961,41 @@ TEST(FeaturesCli, SessionKeepsTheInputsCreasesAtEveryStep) {
     std::filesystem::remove_all(dir);
 }
 
+// A single run from a previous output with --reference finds the creases on
+// the reference (a previous output has no imaginary region to find them in)
+// and keeps them; where the previous output lost them (remeshed without
+// features: its corners are rounded off) the run goes on without them.
+TEST(FeaturesCli, ReferenceRunKeepsTheReferencesCreases) {
+    const auto dir = std::filesystem::temp_directory_path() / "mavr_test_features_reference";
+    std::filesystem::create_directories(dir);
+    const std::string cube = (dir / "cube.mesh").string();
+    write_mesh(cube, cube_grid(6));
+    const std::string common = " --iterations 2 --cycles 1";
+    std::string out;
+    for (const bool coarse_features : {true, false}) {
+        const std::string coarse = (dir / "coarse.mesh").string(), fine = (dir / "fine.mesh").string();
+        ASSERT_EQ(run_cli("remesh " + cube + " -o " + coarse + " --size 0.4" + common +
+                              (coarse_features ? "" : " --features none"),
+                          &out),
+                  0)
+            << out;
+        ASSERT_EQ(run_cli("remesh " + coarse + " -o " + fine + " --reference " + cube + " --size 0.2" + common, &out), 0)
+            << out;
+        EXPECT_NE(out.find("reference: creases by auto, angle 40: 6 regions, 12 feature polylines"), std::string::npos)
+            << out;
+        const MeshData m = read_mesh(fine);
+        if (coarse_features) {
+            expect_features_on_unit_cube_edges(m, "fine.mesh");
+            EXPECT_GE(distinct_corners(m), 8u);
+        } else {
+            EXPECT_NE(out.find("the reference's creases cannot be embedded in this mesh"), std::string::npos) << out;
+            EXPECT_TRUE(m.edges.empty());
+        }
+        EXPECT_TRUE(TetMesh::from_mesh_data(m).validate().ok());
+    }
+    std::filesystem::remove_all(dir);
+}
+
 // The default, --features auto, keeps no crease of a faceted low-poly surface
 // (open creases, sharp turns): the output is the one without features.
 TEST(FeaturesCli, AutoKeepsNoCreaseOfAFacetedSurface) {

@@ -157,13 +157,10 @@ TEST(Split, ImaginaryEdgeIsNotRefinedUnlessAsked) {
     f.expect_valid_and_same_topology();
 }
 
-TEST(Split, FarProjectionMakesPartOfTheWay) {
-    // Interface x = 2 between labels 1 and 2; the MLS model is the plane
-    // x = 2 + offset (an original interface far from a coarse step's): the
-    // projected position inverts a tet of label 2 (they end at x = 3), so the
-    // new vertex goes part of the way, not back to the midpoint.
-    Fixture f(cube_grid(4, [](int i, int, int) { return i < 2 ? 1 : 2; }));
-    constexpr double offset = 1.5;
+namespace {
+/// The MLS model of the interface {1, 2} as the plane x = 2 + offset (an
+/// original interface away from a coarse step's x = 2), normals along +x.
+MlsModel offset_plane(double offset) {
     std::vector<Vec3> points;
     std::vector<BoundaryFacet> facets;
     constexpr int n = 12;
@@ -175,7 +172,18 @@ TEST(Split, FarProjectionMakesPartOfTheWay) {
             facets.push_back({{id(j, k), id(j + 1, k), id(j + 1, k + 1)}, {1, 2}, true});
             facets.push_back({{id(j, k), id(j + 1, k + 1), id(j, k + 1)}, {1, 2}, true});
         }
-    const MlsModel mls = MlsModel::build(points, facets, {.projection = Projection::Hpss});
+    return MlsModel::build(points, facets, {.projection = Projection::Hpss});
+}
+}  // namespace
+
+TEST(Split, FarProjectionMakesPartOfTheWay) {
+    // Interface x = 2 between labels 1 and 2; the MLS model is the plane
+    // x = 2 + offset: the projected position inverts a tet of label 2 (they
+    // end at x = 3), so the new vertex goes part of the way, not back to the
+    // midpoint.
+    Fixture f(cube_grid(4, [](int i, int, int) { return i < 2 ? 1 : 2; }));
+    constexpr double offset = 1.5;
+    const MlsModel mls = offset_plane(offset);
     f.ctx.mls = &mls;
     const Vec3 p(2, 1, 2), q(2, 2, 2);
     const VertexId a = vertex_at(f.mesh, p), b = vertex_at(f.mesh, q);
@@ -608,6 +616,31 @@ TEST(Smooth, VolumeVertexMovesToImproveAndSurfaceStaysOnItsPlane) {
     EXPECT_EQ(ops::smooth_vertex(f.ctx, s, star), ops::SmoothResult::Moved);
     EXPECT_NEAR(f.mesh.position(s).x(), 2.0, 1e-12);  // tangential: stays on the plane
     f.expect_valid_and_same_topology();
+}
+
+TEST(Smooth, SurfaceVertexOffItsModelGoesBackUnderTheLowerBound) {
+    // Interface x = 2, model x = 2.3 (0.3 target lengths off). The acceptable
+    // bound is set above what any tet of the grid reaches, so only the lower
+    // restoring bound (a session step's) lets the vertex lower its ball's
+    // quality to get back onto the model; without it the vertex stays.
+    const MlsModel mls = offset_plane(0.3);
+    for (const bool lower_bound : {true, false}) {
+        Fixture f(cube_grid(4, [](int i, int, int) { return i < 2 ? 1 : 2; }));
+        f.ctx.mls = &mls;
+        f.ctx.quality.acceptable = 0.95;
+        if (lower_bound) f.ctx.quality.restoring = std::sin(10.0 * 3.14159265358979323846 / 180.0);
+        const VertexId v = vertex_at(f.mesh, Vec3(2, 2, 2));
+        ASSERT_EQ(f.ctx.kind(v), VertexKind::Surface);
+        VertexStar star;
+        if (lower_bound) {
+            EXPECT_EQ(ops::smooth_vertex(f.ctx, v, star), ops::SmoothResult::Moved);
+            EXPECT_NEAR(f.mesh.position(v).x(), 2.3, 1e-6);
+        } else {
+            EXPECT_EQ(ops::smooth_vertex(f.ctx, v, star), ops::SmoothResult::Rejected);
+            EXPECT_EQ(f.mesh.position(v), Vec3(2, 2, 2));
+        }
+        f.expect_valid_and_same_topology();
+    }
 }
 
 TEST(Smooth, VolumeVertexFollowsTheSizingField) {
