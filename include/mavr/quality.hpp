@@ -73,6 +73,10 @@ struct QualityReport {
     std::optional<double> target_edge_length;
     std::optional<double> edges_within_target;   ///< fraction in [4/5, 4/3] of the target
     std::optional<double> edges_within_local_target;  ///< same, of the sizing field at the midpoint
+    /// Fractions of the edges shorter than 4/5 and longer than 4/3 of their
+    /// target (the sizing field's when given, else the uniform one): whether
+    /// the misses are a mesh too fine or too coarse.
+    std::optional<double> edges_shorter_than_target, edges_longer_than_target;
     TopologySignature signature;
 };
 

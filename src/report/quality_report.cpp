@@ -97,10 +97,12 @@ public:
         if (target_) {
             const double r = len / *target_;
             if (r >= 0.8 && r <= 4.0 / 3.0) ++within_;
+            if (!sizing_) count_miss(r);
         }
         if (sizing_) {
             const double r = len / (*sizing_)(0.5 * (p + q));
             if (r >= 0.8 && r <= 4.0 / 3.0) ++within_local_;
+            count_miss(r);
         }
     }
 
@@ -111,13 +113,22 @@ public:
         r.edge_length_mean = sum_.value() / static_cast<double>(count_);
         if (target_) r.edges_within_target = static_cast<double>(within_) / static_cast<double>(count_);
         if (sizing_) r.edges_within_local_target = static_cast<double>(within_local_) / static_cast<double>(count_);
+        if (target_ || sizing_) {
+            r.edges_shorter_than_target = static_cast<double>(shorter_) / static_cast<double>(count_);
+            r.edges_longer_than_target = static_cast<double>(longer_) / static_cast<double>(count_);
+        }
     }
 
 private:
+    void count_miss(double r) {
+        if (r < 0.8) ++shorter_;
+        else if (r > 4.0 / 3.0) ++longer_;
+    }
+
     const std::vector<Vec3>& points_;
     std::optional<double> target_;
     const std::function<double(const Vec3&)>* sizing_ = nullptr;
-    std::size_t within_local_ = 0;
+    std::size_t within_local_ = 0, shorter_ = 0, longer_ = 0;
     double min_ = std::numeric_limits<double>::infinity();
     double max_ = -std::numeric_limits<double>::infinity();
     Sum sum_;

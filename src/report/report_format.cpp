@@ -106,6 +106,9 @@ void append_quality(std::string& out, const QualityReport& r) {
     if (r.edges_within_local_target)
         out += fmt::format("  sizing field: {:.1f}% of the edges within [4/5, 4/3] of the local target\n",
                            100.0 * *r.edges_within_local_target);
+    if (r.edges_shorter_than_target && r.edges_longer_than_target)
+        out += fmt::format("  {:.1f}% shorter than 4/5, {:.1f}% longer than 4/3 of their target\n",
+                           100.0 * *r.edges_shorter_than_target, 100.0 * *r.edges_longer_than_target);
     out += fmt::format("inverted or flat tets: {}\n", r.inverted_or_flat);
 }
 
@@ -162,6 +165,8 @@ nlohmann::json to_json(const QualityReport& r) {
     if (r.target_edge_length) j["target_edge_length"] = *r.target_edge_length;
     if (r.edges_within_target) j["edges_within_4/5_4/3_of_target"] = *r.edges_within_target;
     if (r.edges_within_local_target) j["edges_within_4/5_4/3_of_local_target"] = *r.edges_within_local_target;
+    if (r.edges_shorter_than_target) j["edges_below_4/5_of_target"] = *r.edges_shorter_than_target;
+    if (r.edges_longer_than_target) j["edges_above_4/3_of_target"] = *r.edges_longer_than_target;
     return j;
 }
 

@@ -338,10 +338,18 @@ TEST(QualityReport, HistogramsAndEdgesOfTheRightCornerTet) {
     EXPECT_NEAR(r.edge_length_mean, (3 + 3 * std::sqrt(2.0)) / 6, 1e-15);
     ASSERT_TRUE(r.edges_within_target);
     EXPECT_DOUBLE_EQ(*r.edges_within_target, 0.5);  // 1 in [0.8, 4/3], sqrt 2 above
+    EXPECT_DOUBLE_EQ(r.edges_shorter_than_target.value_or(-1), 0.0);
+    EXPECT_DOUBLE_EQ(r.edges_longer_than_target.value_or(-1), 0.5);
+    // against a target of 1.5: 1 is short, sqrt 2 within
+    const auto coarse = quality_report(single_tet(), {.target_edge_length = 1.5});
+    EXPECT_DOUBLE_EQ(coarse.edges_shorter_than_target.value_or(-1), 0.5);
+    EXPECT_DOUBLE_EQ(coarse.edges_longer_than_target.value_or(-1), 0.0);
     EXPECT_EQ(r.tets_min_dihedral_below.at(30), 0u);
     EXPECT_EQ(r.tets_max_dihedral_above.at(150), 0u);
     const auto j = to_json(r);
     EXPECT_DOUBLE_EQ(j.at("edges_within_4/5_4/3_of_target").get<double>(), 0.5);
+    EXPECT_DOUBLE_EQ(j.at("edges_above_4/3_of_target").get<double>(), 0.5);
+    EXPECT_DOUBLE_EQ(j.at("edges_below_4/5_of_target").get<double>(), 0.0);
 }
 
 // ---- topological signature -------------------------------------------
