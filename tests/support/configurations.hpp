@@ -2,6 +2,7 @@
 #pragma once
 
 #include <mavr/mesh_data.hpp>
+#include <mavr/tet_mesh.hpp>
 
 #include <cmath>
 #include <numbers>
@@ -71,6 +72,14 @@ inline MeshData two_material_box(Label left = 1, Label right = 2) {
         for (int k = 0; k < 5; ++k) m.tet_labels.push_back(l);
     }
     return m;
+}
+
+/// The live vertex of `m` at p (exactly, up to 1e-12); invalid if none.
+inline VertexId vertex_at(const TetMesh& m, const Vec3& p) {
+    for (std::size_t v = 0; v < m.vertex_capacity(); ++v)
+        if (m.is_alive(VertexId(v)) && !m.is_dummy(VertexId(v)) && (m.position(VertexId(v)) - p).norm() < 1e-12)
+            return VertexId(v);
+    return VertexId{};
 }
 
 }  // namespace mavr::test

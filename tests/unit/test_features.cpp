@@ -17,6 +17,8 @@
 #include <mavr/remesh.hpp>
 #include <mavr/tet_mesh.hpp>
 
+#include "support/configurations.hpp"
+
 #define TETLIBRARY
 #include <tetgen.h>
 
@@ -36,6 +38,7 @@
 #include <unistd.h>
 
 using namespace mavr;
+using mavr::test::vertex_at;
 
 namespace {
 
@@ -144,13 +147,6 @@ TetMesh with_layer(MeshData data) {
 }
 
 bool is_closed(const std::vector<VertexId>& c) { return c.size() > 2 && c.front() == c.back(); }
-
-VertexId vertex_at(const TetMesh& m, const Vec3& p) {
-    for (std::size_t v = 0; v < m.vertex_capacity(); ++v)
-        if (m.is_alive(VertexId(v)) && !m.is_dummy(VertexId(v)) && (m.position(VertexId(v)) - p).norm() < 1e-12)
-            return VertexId(v);
-    return VertexId{};
-}
 
 }  // namespace
 

@@ -77,13 +77,6 @@ template <class F> MeshData cube_grid(int n, F label) {
     return m;
 }
 
-VertexId vertex_at(const TetMesh& m, const Vec3& p) {
-    for (std::size_t v = 0; v < m.vertex_capacity(); ++v)
-        if (m.is_alive(VertexId(v)) && !m.is_dummy(VertexId(v)) && (m.position(VertexId(v)) - p).norm() < 1e-12)
-            return VertexId(v);
-    return VertexId{};
-}
-
 }  // namespace
 
 // ---- classification --------------------------------------------------------
