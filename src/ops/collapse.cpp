@@ -94,10 +94,9 @@ bool boundary_link_condition(const VertexStar& sa, const VertexStar& sb) {
     // Does star s have a boundary facet on edge (s.v, c), of interface I
     // (any interface when null), with third vertex `third` (any when invalid)?
     auto has_facet = [](const VertexStar& s, VertexId c, const Interface* I, VertexId third) {
-        for (std::size_t k = 0; k < s.boundary_link.size(); ++k) {
-            const auto& e = s.boundary_link[k];
-            if ((I && s.boundary_link_labels[k] != *I) || (e[0] != c && e[1] != c)) continue;
-            if (!third.valid() || e[0] == third || e[1] == third) return true;
+        for (const auto& f : s.boundary_link) {
+            if ((I && f.interface != *I) || !f.has(c)) continue;
+            if (!third.valid() || f.has(third)) return true;
         }
         return false;
     };
@@ -109,16 +108,14 @@ bool boundary_link_condition(const VertexStar& sa, const VertexStar& sb) {
         // interfaces), and every interface of a facet on edge (b, c) that
         // also has a facet on (a, c) must have the facet (a, b, c).
         if (!has_facet(sa, n.w, nullptr, sb.v)) return false;
-        for (std::size_t k = 0; k < sb.boundary_link.size(); ++k) {
-            const auto& e = sb.boundary_link[k];
-            if (e[0] != n.w && e[1] != n.w) continue;
-            const Interface& I = sb.boundary_link_labels[k];
-            if (has_facet(sa, n.w, &I, VertexId{}) && !has_facet(sa, n.w, &I, sb.v)) return false;
+        for (const auto& f : sb.boundary_link) {
+            if (!f.has(n.w)) continue;
+            if (has_facet(sa, n.w, &f.interface, VertexId{}) && !has_facet(sa, n.w, &f.interface, sb.v)) return false;
         }
     }
     for (const auto& e : sa.boundary_link)
         for (const auto& g : sb.boundary_link)
-            if (e == g) return false;
+            if (e.edge == g.edge) return false;
     return true;
 }
 

@@ -28,7 +28,6 @@ void complete_star(const TetMesh& mesh, VertexStar& star, const EdgeTags* tags) 
 
     star.neighbors.clear();
     star.boundary_link.clear();
-    star.boundary_link_labels.clear();
     if (star.mark_.size() < mesh.vertex_capacity()) {
         star.mark_.resize(mesh.vertex_capacity(), 0);
         star.slot_.resize(mesh.vertex_capacity(), 0);
@@ -66,9 +65,8 @@ void complete_star(const TetMesh& mesh, VertexStar& star, const EdgeTags* tags) 
                 (x.valid() ? y : x) = w;
             }
             if (y < x) std::swap(x, y);
-            star.boundary_link.push_back({x, y});
             const Label lt = mesh.label(t), lu = mesh.label(u);
-            star.boundary_link_labels.push_back({std::min(lt, lu), std::max(lt, lu)});
+            star.boundary_link.push_back({{x, y}, {std::min(lt, lu), std::max(lt, lu)}});
             for (VertexId w : {x, y}) ++star.neighbors[star.slot_[w.index()]].boundary_facets;
         }
     }
@@ -86,11 +84,12 @@ bool boundary_link_is_one_cycle(const VertexStar& star) {
     for (const auto& n : star.neighbors)
         if (n.boundary_facets != 0 && n.boundary_facets != 2) return false;
     // walk the cycle from the first edge
-    VertexId start = edges[0][0], prev = start, cur = edges[0][1];
+    VertexId start = edges[0].edge[0], prev = start, cur = edges[0].edge[1];
     std::size_t steps = 1;
     while (cur != start) {
         VertexId next;
-        for (const auto& e : edges) {
+        for (const auto& f : edges) {
+            const auto& e = f.edge;
             if (e[0] == cur && e[1] != prev) { next = e[1]; break; }
             if (e[1] == cur && e[0] != prev) { next = e[0]; break; }
         }

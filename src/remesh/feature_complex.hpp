@@ -48,8 +48,13 @@ struct VertexStar {
     std::vector<TetId> ball;
     std::vector<Label> labels;                          ///< S(v), sorted
     std::vector<Neighbor> neighbors;                    ///< in ball order (deterministic)
-    std::vector<std::array<VertexId, 2>> boundary_link; ///< (x, y) of each boundary facet (v, x, y)
-    std::vector<std::array<Label, 2>> boundary_link_labels; ///< its interface: the two labels, sorted
+    /// A boundary facet (v, x, y) around v: its link edge and its interface.
+    struct LinkFacet {
+        std::array<VertexId, 2> edge;   ///< (x, y), x < y
+        std::array<Label, 2> interface; ///< the two labels, sorted
+        bool has(VertexId w) const { return edge[0] == w || edge[1] == w; }
+    };
+    std::vector<LinkFacet> boundary_link;               ///< every boundary facet around v
     bool too_many_labels = false;                       ///< |S(v)| > 32
 
     std::uint32_t full_mask() const { return labels.size() >= 32 ? ~0u : (1u << labels.size()) - 1u; }

@@ -70,7 +70,8 @@ public:
     }
     double at(const Vec3& p, std::span<const Vec3> samples) const {
         double error = 0.0;
-        std::vector<Triangle> triangles;
+        std::vector<Triangle>& triangles = triangles_;
+        triangles.clear();
         for (const auto& f : facets_) {
             std::array<Vec3, 3> c;
             for (int k = 0; k < 3; ++k) c[k] = f[k] == v_ ? p : ctx_.mesh.position(f[k]);
@@ -92,6 +93,7 @@ private:
     InterfaceKey key_;
     VertexId v_;
     std::vector<std::array<VertexId, 3>> facets_;
+    mutable std::vector<Triangle> triangles_;  ///< at()'s scratch: v's facets with v at p
 };
 
 }  // namespace
