@@ -77,6 +77,37 @@ bool looks_piecewise_smooth(std::size_t crease_edges, std::size_t open, std::siz
     return chains > 0 && open == 0 && turns == 0 && crease_edges >= 4 * chains;
 }
 
+// --features auto on a network that is nearly clean: a box whose faces a
+// Cleaver mesh dents at a few vertices (cleaver_spheres: 101 crease edges, the
+// 96 of the cube's 12 edges and 5 around three dents, which make 2 open
+// crease edges and 3 sharp turns) keeps its clean polylines. The open
+// creases and the polylines that turn sharply are dropped and the rest judged
+// again (a few rounds: the creases inside a dropped loop become open); kept
+// when at least this fraction of the crease edges remains, so a faceted
+// surface, whose creases are mostly such scratches, keeps none.
+constexpr double kRepairKept = 0.9;
+constexpr int kRepairRounds = 3;
+
+// Drops from `creases` (sorted) the open ones and the edges of the chains with
+// a sharp turn; returns whether any was dropped.
+bool repair_crease_network(const TetMesh& mesh, std::vector<Edge>& creases, const std::vector<Edge>& open,
+                           const std::vector<std::vector<VertexId>>& chains, double turn_angle) {
+    std::vector<Edge> dropped = open;
+    std::vector<VertexId> turns;
+    for (const auto& c : chains) {
+        turns.clear();
+        sharp_turns(mesh, c, turn_angle, turns);
+        if (turns.empty()) continue;
+        for (std::size_t k = 0; k + 1 < c.size(); ++k) dropped.push_back({std::min(c[k], c[k + 1]), std::max(c[k], c[k + 1])});
+    }
+    std::sort(dropped.begin(), dropped.end());
+    const std::size_t before = creases.size();
+    std::erase_if(creases, [&](const Edge& e) {
+        return std::binary_search(dropped.begin(), dropped.end(), Edge{std::min(e[0], e[1]), std::max(e[0], e[1])});
+    });
+    return creases.size() < before;
+}
+
 // Creases of the outer boundary (angle, VSA, or auto): segment it, then label
 // the imaginary tets by region; the region borders become feature polylines
 // (their sharp turns corners) and the open creases tagged polylines.
@@ -108,18 +139,42 @@ void detect_creases(TetMesh& mesh, const FeatureOptions& options, const std::fun
         region = r.region;
         how = fmt::format("VSA {} proxies (L2,1 error {:.4f}), merged below {:g} deg", r.proxies, r.error, options.angle);
     }
+    const double turn_angle = options.angle > 0 ? options.angle : 40.0;
     std::vector<Edge> open;
-    if (options.keep_open_creases)  // VSA borders are closed: the open creases are added as tagged polylines
-        open = open_creases(boundary, region, creases);
-    const auto chains = region_border_chains(boundary, region, open);
+    std::vector<std::vector<VertexId>> chains;
     std::vector<VertexId> turns;
-    for (const auto& c : chains) sharp_turns(mesh, c, options.angle > 0 ? options.angle : 40.0, turns);
+    auto analyse = [&] {  // open creases, polylines and their sharp turns of `region` and `creases`
+        open.clear();
+        if (options.keep_open_creases)  // VSA borders are closed: the open creases are added as tagged polylines
+            open = open_creases(boundary, region, creases);
+        chains = region_border_chains(boundary, region, open);
+        turns.clear();
+        for (const auto& c : chains) sharp_turns(mesh, c, turn_angle, turns);
+    };
+    analyse();
+    std::string repaired;
     if (automatic && !looks_piecewise_smooth(creases.size(), open.size(), turns.size(), chains.size())) {
-        notes.push_back(fmt::format("creases by {}: none kept ({} crease edges, {} of them bounding no region, {} sharp "
-                                    "turns on {} polylines: not the edges of a piecewise smooth boundary; "
-                                    "--features angle keeps them)",
-                                    how, creases.size(), open.size(), turns.size(), chains.size()));
-        return;
+        const std::string why = fmt::format("{} crease edges, {} of them bounding no region, {} sharp turns on {} polylines",
+                                            creases.size(), open.size(), turns.size(), chains.size());
+        const std::size_t all = creases.size();
+        for (int round = 0; round < kRepairRounds; ++round) {  // a dropped loop can leave spokes open
+            if (looks_piecewise_smooth(creases.size(), open.size(), turns.size(), chains.size()) ||
+                !repair_crease_network(mesh, creases, open, chains, turn_angle))
+                break;
+            region = segment_by_creases(boundary, creases);
+            analyse();
+        }
+        if (creases.size() < all && kRepairKept * static_cast<double>(all) <= static_cast<double>(creases.size()) &&
+            looks_piecewise_smooth(creases.size(), open.size(), turns.size(), chains.size())) {
+            repaired = fmt::format(" kept of {} found ({}: the {} of the open creases and of the polylines that turn "
+                                   "sharply dropped)",
+                                   all, why.substr(why.find(',') + 2), all - creases.size());
+        } else {
+            notes.push_back(fmt::format("creases by {}: none kept ({}: not the edges of a piecewise smooth boundary; "
+                                        "--features angle keeps them)",
+                                        how, why));
+            return;
+        }
     }
     for (const auto& c : chains) {
         out.input_features.polylines.push_back(to_polyline(mesh, c, 0));
@@ -135,11 +190,11 @@ void detect_creases(TetMesh& mesh, const FeatureOptions& options, const std::fun
     LabellingStats stats;
     if (regions > 1) stats = label_imaginary_tets(mesh, boundary, region);
     if (!open.empty()) tag_polylines(open, {}, {}, out.tags);
-    notes.push_back(fmt::format("creases by {}: {} regions, {} feature polylines ({} crease edges, {} open crease edges "
+    notes.push_back(fmt::format("creases by {}: {} regions, {} feature polylines ({} crease edges{}, {} open crease edges "
                                 "tagged, {} sharp turns made corners, {} crease edges of pieces shorter than "
                                 "{:g} target lengths dropped), {} imaginary critical edges split, "
                                 "{} imaginary tets labelled, {} boundary vertices with a spurious label",
-                                how, regions, chains.size(), creases.size(), open.size(), turns.size(), pruned,
+                                how, regions, chains.size(), creases.size(), repaired, open.size(), turns.size(), pruned,
                                 options.min_crease_length, stats.critical_edges_split, stats.tets_labelled,
                                 stats.spurious_vertices));
 }

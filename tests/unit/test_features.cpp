@@ -378,6 +378,36 @@ TEST(UserFeatures, MeditEdgesOfTheInput) {
     }
 }
 
+// --features auto on a nearly clean box: cleaver_spheres' cube has three
+// dents (face vertices pulled in by Cleaver: 2 open crease edges, 3 sharp
+// turns). Their creases are dropped and the cube's 12 edges kept; --features
+// angle keeps the dents' creases too.
+TEST(AutoFeatures, DentedBoxKeepsTheBoxEdgesOnly) {
+    const std::filesystem::path path = std::filesystem::path(MAVR_SHARED_DIR) / "data/meshes/cleaver_spheres.mesh";
+    if (!std::filesystem::exists(path)) GTEST_SKIP() << "no " << path;
+    const MeshData data = read_mesh(path);
+    auto detect = [&](FeatureDetection detection) {
+        MeshData copy = data;
+        EXPECT_TRUE(add_imaginary_layer(copy).built);
+        TetMesh mesh = TetMesh::from_mesh_data(copy);
+        FeatureOptions options;
+        options.detection = detection;
+        return features::prepare_features(mesh, copy, options);
+    };
+    const auto angle = detect(FeatureDetection::Angle);
+    EXPECT_GT(angle.input_features.polylines.size(), 12u) << angle.summary;
+    const auto automatic = detect(FeatureDetection::Auto);
+    EXPECT_TRUE(automatic.creases_kept) << automatic.summary;
+    EXPECT_EQ(automatic.input_features.polylines.size(), 12u) << automatic.summary;
+    EXPECT_NE(automatic.summary.find("kept of"), std::string::npos) << automatic.summary;
+    for (const auto& p : automatic.input_features.polylines)  // on the cube [0, 28]^3's edges, up to Cleaver's warp
+        for (const Vec3& x : p.points) {
+            int on = 0;
+            for (int a = 0; a < 3; ++a) on += std::abs(x[a]) < 0.3 || std::abs(x[a] - 28) < 0.3;
+            EXPECT_GE(on, 2) << x.transpose();
+        }
+}
+
 TEST(UserFeatures, PolylineTextAndMeditFeatureFiles) {
     const MeshData data = cube_grid(4);
     const auto dir = std::filesystem::temp_directory_path() / "mavr_test_features";
