@@ -167,7 +167,7 @@ struct RemeshCommand {
         abs->excludes(rel);
         app->add_option("--reference", reference,
                         "The original input (mesh or image) when INPUT is a previous output: the interface model, the "
-                        "1-junction curves, l0 and the sizing field come from it");
+                        "1-junction curves, l0, the sizing field and the creases (--features) come from it");
         auto* sb = app->add_option("--size-boundary", spec.boundary, "Adaptive: edge length l_B at the interfaces");
         auto* sv = app->add_option("--size-volume", spec.volume,
                                    "Adaptive: edge length l_V farthest from the interfaces (distance field)");
