@@ -384,27 +384,6 @@ features::Prepared reference_creases(const MeshData& reference, const FeatureOpt
     return features::prepare_features(mesh, data, detection, target);
 }
 
-// The feature options for the mesh being remeshed. Sessions: detected creases
-// come from the reference and join the user's curves (`found`: the
-// reference's creases, their summary in `note`).
-FeatureOptions session_feature_options(const RemeshOptions& options, const SizingFunction& target, FeatureSet& found,
-                                       std::string& note) {
-    FeatureOptions f = options.features;
-    if (!options.reference || f.detection == FeatureDetection::None) return f;
-    features::Prepared creases = reference_creases(*options.reference, options.features, target);
-    note = "reference: " + creases.summary;
-    found = std::move(creases.input_features);
-    f.detection = FeatureDetection::None;
-    if (found.empty()) return f;
-    if (f.curves.source.empty()) f.curves.source = "the reference's creases";
-    else f.curves.source += " and the reference's creases";
-    f.curves.corner_lines.resize(f.curves.corners.size(), 0);
-    f.curves.polylines.insert(f.curves.polylines.end(), found.polylines.begin(), found.polylines.end());
-    f.curves.corners.insert(f.curves.corners.end(), found.corners.begin(), found.corners.end());
-    f.curves.corner_lines.resize(f.curves.corners.size(), 0);
-    return f;
-}
-
 const char* projection_name(Projection p) {
     switch (p) {
         case Projection::Pss: return "PSS";
@@ -424,6 +403,65 @@ public:
 private:
     std::ostream* out_;
 };
+
+/// The feature pre-process of a run (issue 5) and what the output needs of it.
+struct RunFeatures {
+    features::Prepared prepared;
+    FeatureOptions applied;      ///< the options used (sessions: the reference's creases as curves)
+    FeatureSet reference;        ///< sessions: the reference's creases, at the reference's positions
+    std::string summary;
+    /// The output holds the preserved features when they were asked for, or
+    /// when --features auto kept creases.
+    bool exported() const { return applied.requested() || prepared.creases_kept; }
+    /// The original's features: with a reference, its creases where they lie
+    /// on it, and the user's curves; else the detected creases and curves.
+    FeatureSet original() && {
+        return reference.empty() ? std::move(prepared.input_features) : std::move(applied.curves);
+    }
+};
+
+/// Creases label the imaginary tets, user polylines become tagged edges.
+/// Sessions: the creases are detected on the reference and join the user's
+/// curves; a previous output remeshed without features has lost them
+/// (rounded corners far from the mesh), and the run then goes on without
+/// them rather than failing.
+RunFeatures prepare_run_features(TetMesh& mesh, const MeshData& data, const RemeshOptions& options,
+                                 const SizingFunction& target, Progress& progress) {
+    RunFeatures f{.prepared = {}, .applied = options.features, .reference = {}, .summary = {}};
+    std::string note;
+    if (options.reference && f.applied.detection != FeatureDetection::None) {
+        features::Prepared creases = reference_creases(*options.reference, options.features, target);
+        note = "reference: " + creases.summary;
+        progress.line("features: {}", note);
+        f.reference = std::move(creases.input_features);
+        f.applied.detection = FeatureDetection::None;
+    }
+    if (!f.reference.empty()) {
+        FeatureSet& curves = f.applied.curves;
+        curves.source = curves.source.empty() ? "the reference's creases" : curves.source + " and the reference's creases";
+        curves.corner_lines.resize(curves.corners.size(), 0);
+        curves.polylines.insert(curves.polylines.end(), f.reference.polylines.begin(), f.reference.polylines.end());
+        curves.corners.insert(curves.corners.end(), f.reference.corners.begin(), f.reference.corners.end());
+        curves.corner_lines.resize(curves.corners.size(), 0);
+        TetMesh before = mesh;
+        try {
+            f.prepared = features::prepare_features(mesh, data, f.applied, target);
+        } catch (const Error& e) {
+            mesh = std::move(before);
+            note += fmt::format("; not embedded, remeshed without them ({})", e.what());
+            progress.line("features: the reference's creases cannot be embedded in this mesh ({}): remeshing without them",
+                          e.what());
+            f.reference = {};
+            f.applied = options.features;
+            f.applied.detection = FeatureDetection::None;
+        }
+    }
+    if (f.reference.empty() && f.applied.active()) f.prepared = features::prepare_features(mesh, data, f.applied, target);
+    if (f.applied.active()) progress.line("features: {}", f.prepared.summary);
+    f.summary = f.applied.active() ? f.prepared.summary : std::string();
+    if (!note.empty()) f.summary = note + (f.summary.empty() ? "" : "; " + f.summary);
+    return f;
+}
 
 /// l_0 for --size-rel (Table 3); a mesh without interfaces has none.
 double relative_size_base(const TetMesh& mesh) {
@@ -548,36 +586,9 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
     }
     summary.sizing = target;
     // Features (issue 5): creases label the imaginary tets, user polylines become tagged edges.
-    features::Prepared feature_prep;
-    FeatureSet reference_features;
-    std::string reference_note;
-    FeatureOptions feature_options = session_feature_options(options, target, reference_features, reference_note);
-    if (!reference_note.empty()) progress.line("features: {}", reference_note);
-    if (!reference_features.empty()) {
-        // A previous output remeshed without features has lost the
-        // reference's creases (rounded corners far from the mesh): the run
-        // goes on without them rather than failing.
-        TetMesh before = mesh;
-        try {
-            feature_prep = features::prepare_features(mesh, data, feature_options, target);
-        } catch (const Error& e) {
-            mesh = std::move(before);
-            reference_note += fmt::format("; not embedded, remeshed without them ({})", e.what());
-            progress.line("features: the reference's creases cannot be embedded in this mesh ({}): remeshing without them",
-                          e.what());
-            reference_features = {};
-            feature_options = options.features;
-            feature_options.detection = FeatureDetection::None;
-        }
-    }
-    if (reference_features.empty() && feature_options.active()) {
-        feature_prep = features::prepare_features(mesh, data, feature_options, target);
-    }
-    if (feature_options.active()) {
-        summary.features = feature_prep.summary;
-        progress.line("features: {}", summary.features);
-    }
-    if (!reference_note.empty()) summary.features = reference_note + (summary.features.empty() ? "" : "; " + summary.features);
+    RunFeatures run_features = prepare_run_features(mesh, data, options, target, progress);
+    summary.features = run_features.summary;
+    features::Prepared& feature_prep = run_features.prepared;
     std::vector<VertexKind> kinds = classify_all(mesh, &feature_prep.tags);
     features::apply_corners(feature_prep, kinds);
     if (!feature_prep.corners.empty()) {
@@ -684,13 +695,9 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
     // remesher's vertex ids)
     std::vector<std::uint32_t> vertex_map;
     result.mesh = mesh.to_mesh_data({.keep_background = output.keep_imaginary, .vertex_map = &vertex_map});
-    // The output holds the preserved features when they were asked for, or
-    // when the default --features auto kept the input's creases.
-    if (feature_options.requested() || feature_prep.creases_kept) {
+    if (run_features.exported()) {
         features::export_features(mesh, kinds, feature_prep.tags, feature_prep.corners, vertex_map, result.mesh);
-        // the original's features: with a reference, its creases where they lie on it, and the user's curves
-        result.input_features = reference_features.empty() ? std::move(feature_prep.input_features)
-                                                          : std::move(feature_options.curves);
+        result.input_features = std::move(run_features).original();
     }
     summary.output_tets = result.mesh.tets.size();
     summary.seconds = seconds_since(t0);
