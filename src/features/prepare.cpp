@@ -67,8 +67,9 @@ std::vector<std::vector<VertexId>> tagged_chains(const EdgeTags& tags, std::vect
 // 6.0e-3 and 2.31e-2 / 3.98e-2 -> 2.10e-2 / 2.36e-2), tinyBoxt and t16 (2x:
 // 1.90e-2 -> 6.8e-3, 1x: 1.98e-2 -> 1.12e-2), minimum dihedral 29.6-30 (the
 // argmax image 25.1-25.8); not kept on octopus-low, cgal_elephant, ircad,
-// hand (its wrist cut is an open crease) and cleaver_spheres (2 open edges, 3
-// sharp turns: kept, its 0.5x run fell from 30.0 to 21.6 degrees).
+// hand (its wrist cut is an open crease); cleaver_spheres (2 open edges, 3
+// sharp turns: all kept, its 0.5x run fell from 30.0 to 21.6 degrees) is
+// repaired first (repair_crease_network below).
 // A voxel staircase can pass both (its steps are closed creases meeting at
 // junctions): its polylines are one or two edges long (totalseg: 15275 crease
 // edges on 11044 polylines), a box's are long (quadDomainCube 336 on 12, t16
@@ -100,12 +101,8 @@ bool repair_crease_network(const TetMesh& mesh, std::vector<Edge>& creases, cons
         if (turns.empty()) continue;
         for (std::size_t k = 0; k + 1 < c.size(); ++k) dropped.push_back({std::min(c[k], c[k + 1]), std::max(c[k], c[k + 1])});
     }
-    std::sort(dropped.begin(), dropped.end());
-    const std::size_t before = creases.size();
-    std::erase_if(creases, [&](const Edge& e) {
-        return std::binary_search(dropped.begin(), dropped.end(), Edge{std::min(e[0], e[1]), std::max(e[0], e[1])});
-    });
-    return creases.size() < before;
+    std::sort(dropped.begin(), dropped.end());  // creases and open creases are (low, high) already
+    return std::erase_if(creases, [&](const Edge& e) { return std::binary_search(dropped.begin(), dropped.end(), e); }) > 0;
 }
 
 // Creases of the outer boundary (angle, VSA, or auto): segment it, then label
@@ -153,28 +150,27 @@ void detect_creases(TetMesh& mesh, const FeatureOptions& options, const std::fun
     };
     analyse();
     std::string repaired;
-    if (automatic && !looks_piecewise_smooth(creases.size(), open.size(), turns.size(), chains.size())) {
-        const std::string why = fmt::format("{} crease edges, {} of them bounding no region, {} sharp turns on {} polylines",
-                                            creases.size(), open.size(), turns.size(), chains.size());
+    if (automatic) {
+        auto clean = [&] { return looks_piecewise_smooth(creases.size(), open.size(), turns.size(), chains.size()); };
+        const std::string found = fmt::format("{} of them bounding no region, {} sharp turns on {} polylines",
+                                              open.size(), turns.size(), chains.size());
         const std::size_t all = creases.size();
-        for (int round = 0; round < kRepairRounds; ++round) {  // a dropped loop can leave spokes open
-            if (looks_piecewise_smooth(creases.size(), open.size(), turns.size(), chains.size()) ||
-                !repair_crease_network(mesh, creases, open, chains, turn_angle))
-                break;
+        // a few rounds: a dropped loop can leave its spokes open
+        for (int round = 0; !clean() && round < kRepairRounds && repair_crease_network(mesh, creases, open, chains, turn_angle);
+             ++round) {
             region = segment_by_creases(boundary, creases);
             analyse();
         }
-        if (creases.size() < all && kRepairKept * static_cast<double>(all) <= static_cast<double>(creases.size()) &&
-            looks_piecewise_smooth(creases.size(), open.size(), turns.size(), chains.size())) {
-            repaired = fmt::format(" kept of {} found ({}: the {} of the open creases and of the polylines that turn "
-                                   "sharply dropped)",
-                                   all, why.substr(why.find(',') + 2), all - creases.size());
-        } else {
-            notes.push_back(fmt::format("creases by {}: none kept ({}: not the edges of a piecewise smooth boundary; "
-                                        "--features angle keeps them)",
-                                        how, why));
+        if (!clean() || static_cast<double>(creases.size()) < kRepairKept * static_cast<double>(all)) {
+            notes.push_back(fmt::format("creases by {}: none kept ({} crease edges, {}: not the edges of a piecewise "
+                                        "smooth boundary; --features angle keeps them)",
+                                        how, all, found));
             return;
         }
+        if (creases.size() < all)
+            repaired = fmt::format(" kept of {} found ({}: the {} of the open creases and of the polylines that turn "
+                                   "sharply dropped)",
+                                   all, found, all - creases.size());
     }
     for (const auto& c : chains) {
         out.input_features.polylines.push_back(to_polyline(mesh, c, 0));

@@ -439,10 +439,9 @@ RunFeatures prepare_run_features(TetMesh& mesh, const MeshData& data, const Reme
     if (!f.reference.empty()) {
         FeatureSet& curves = f.applied.curves;
         curves.source = curves.source.empty() ? "the reference's creases" : curves.source + " and the reference's creases";
-        curves.corner_lines.resize(curves.corners.size(), 0);
         curves.polylines.insert(curves.polylines.end(), f.reference.polylines.begin(), f.reference.polylines.end());
         curves.corners.insert(curves.corners.end(), f.reference.corners.begin(), f.reference.corners.end());
-        curves.corner_lines.resize(curves.corners.size(), 0);
+        curves.corner_lines.resize(curves.corners.size(), 0);  // (0: no file line)
         TetMesh before = mesh;
         try {
             f.prepared = features::prepare_features(mesh, data, f.applied, target);

@@ -931,13 +931,24 @@ int run_cli(const std::string& args, std::string* output) {
     std::filesystem::remove(log);
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
+
+/// A temporary folder holding cube.mesh (cube_grid(n)), removed at the end.
+struct CubeFolder {
+    std::filesystem::path dir;
+    std::string cube;
+    CubeFolder(const std::string& name, int n)
+        : dir(std::filesystem::temp_directory_path() / name), cube((dir / "cube.mesh").string()) {
+        std::filesystem::create_directories(dir);
+        write_mesh(cube, cube_grid(n));
+    }
+    ~CubeFolder() { std::filesystem::remove_all(dir); }
+};
 }  // namespace
 
 TEST(FeaturesCli, MalformedFeatureFileAndRoundTrip) {
-    const auto dir = std::filesystem::temp_directory_path() / "mavr_test_features_cli";
-    std::filesystem::create_directories(dir);
-    const std::string cube = (dir / "cube.mesh").string();
-    write_mesh(cube, cube_grid(4));
+    const CubeFolder folder("mavr_test_features_cli", 4);
+    const auto& dir = folder.dir;
+    const std::string& cube = folder.cube;
     std::ofstream(dir / "bad.txt") << "polyline 2\n0 0 0\n1 0 zero\n";
     std::string out;
     EXPECT_EQ(run_cli("remesh " + cube + " -o " + (dir / "o.mesh").string() + " --size 0.3 --feature-curves " +
@@ -962,16 +973,14 @@ TEST(FeaturesCli, MalformedFeatureFileAndRoundTrip) {
     const MeshData b = read_mesh(dir / "b.vtu");
     EXPECT_FALSE(b.edges.empty());  // VTK line cells
     EXPECT_GE(b.corners.size(), 8u);
-    std::filesystem::remove_all(dir);
 }
 
 // A session keeps the creases auto found on the input at every step (later
 // steps get them as curves: a previous output has no imaginary region).
 TEST(FeaturesCli, SessionKeepsTheInputsCreasesAtEveryStep) {
-    const auto dir = std::filesystem::temp_directory_path() / "mavr_test_features_session";
-    std::filesystem::create_directories(dir);
-    const std::string cube = (dir / "cube.mesh").string();
-    write_mesh(cube, cube_grid(6));
+    const CubeFolder folder("mavr_test_features_session", 6);
+    const auto& dir = folder.dir;
+    const std::string& cube = folder.cube;
     std::string out;
     ASSERT_EQ(run_cli("remesh " + cube + " -o " + (dir / "s.mesh").string() + " --size 0.4,0.2 --iterations 2 --cycles 1",
                       &out),
@@ -984,7 +993,6 @@ TEST(FeaturesCli, SessionKeepsTheInputsCreasesAtEveryStep) {
         expect_features_on_unit_cube_edges(m, step);
         EXPECT_GE(distinct_corners(m), 8u) << step;
     }
-    std::filesystem::remove_all(dir);
 }
 
 // A single run from a previous output with --reference finds the creases on
@@ -992,10 +1000,9 @@ TEST(FeaturesCli, SessionKeepsTheInputsCreasesAtEveryStep) {
 // and keeps them; where the previous output lost them (remeshed without
 // features: its corners are rounded off) the run goes on without them.
 TEST(FeaturesCli, ReferenceRunKeepsTheReferencesCreases) {
-    const auto dir = std::filesystem::temp_directory_path() / "mavr_test_features_reference";
-    std::filesystem::create_directories(dir);
-    const std::string cube = (dir / "cube.mesh").string();
-    write_mesh(cube, cube_grid(6));
+    const CubeFolder folder("mavr_test_features_reference", 6);
+    const auto& dir = folder.dir;
+    const std::string& cube = folder.cube;
     const std::string common = " --iterations 2 --cycles 1";
     std::string out;
     for (const bool coarse_features : {true, false}) {
@@ -1019,7 +1026,6 @@ TEST(FeaturesCli, ReferenceRunKeepsTheReferencesCreases) {
         }
         EXPECT_TRUE(TetMesh::from_mesh_data(m).validate().ok());
     }
-    std::filesystem::remove_all(dir);
 }
 
 // The default, --features auto, keeps no crease of a faceted low-poly surface
