@@ -1,6 +1,7 @@
 #include "ops/collapse.hpp"
 
 #include "geometry/tet_shape.hpp"
+#include "ops/deviation.hpp"
 
 #include <mavr/predicates.hpp>
 
@@ -143,6 +144,7 @@ const char* to_string(CollapseFailure f) {
         case CollapseFailure::FeatureLink: return "feature link";
         case CollapseFailure::InvertedTet: return "inverted tet";
         case CollapseFailure::QualityLoss: return "quality loss";
+        case CollapseFailure::SurfaceDeviation: return "surface deviation";
         case CollapseFailure::NotAnEdge: return "not an edge";
     }
     return "?";
@@ -269,6 +271,18 @@ CollapseFailure check_placement(OpContext& ctx, const VertexStar& moving, const 
             return false;
         };
         if (too_long_ring(moving, b) || (both_move && too_long_ring(staying, a))) return CollapseFailure::EdgeTooLong;
+    }
+
+    // Fidelity: where a boundary vertex vanishes, the interface around p
+    // must still pass near it (ops/deviation.hpp). Around p: the facets of
+    // both stars but those of the shell.
+    if (!moving.boundary_link.empty()) {
+        const double limit = ctx.deviation.collapse * ctx.target(p);
+        auto kept_near = [&](const Vec3& x) {
+            return near_moved_fan(mesh, moving, p, b, x, limit) || near_moved_fan(mesh, staying, p, a, x, limit);
+        };
+        if (!kept_near(mesh.position(a)) || (both_move && !kept_near(mesh.position(b))))
+            return CollapseFailure::SurfaceDeviation;
     }
 
     // Geometry (test 1 and quality): the tets of ball(a) outside the shell get

@@ -13,7 +13,9 @@
 //     change the topology of a material, an interface, a 1-junction or a corner
 //     (a non-boundary facet with three boundary edges fails the boundary link
 //     test, a boundary facet with three feature edges the feature link test),
-//   - quality: the local minimum may drop only while it stays acceptable.
+//   - quality: the local minimum may drop only while it stays acceptable,
+//   - fidelity: a vanishing boundary vertex stays near the new interface
+//     (DeviationBounds::collapse; not in the paper, ops/deviation.hpp).
 // Failures are named by CollapseFailure. A collapse that passes is applied in
 // place: the shell goes, its outer faces are glued pairwise, the other tets of
 // the moving vertex's ball get the surviving vertex.
@@ -33,6 +35,7 @@ enum class CollapseFailure {
     FeatureLink,         ///< test 4: a 1-junction would be pinched or merged
     InvertedTet,         ///< test 1
     QualityLoss,
+    SurfaceDeviation,    ///< a vanishing boundary vertex would end far from the interface (ops/deviation.hpp)
     NotAnEdge,           ///< a and b are not joined by an edge
 };
 

@@ -41,6 +41,27 @@ struct QualityBounds {
     std::optional<double> restoring;
 };
 
+/// How far the position a boundary vertex leaves may end from the interface
+/// facets around where it goes, in local targets (ops/deviation.hpp).
+/// Measured on the inputs that missed the fidelity bound (meshcheck's
+/// interface Hausdorff distance at most L/2 over the diagonal), with both:
+/// octopus-low 1x / 2x 5.4e-2 / 8.9e-2 -> 1.5e-2 / 2.6e-2 (bounds 2.0e-2 /
+/// 4.0e-2), cgal_elephant 1x / 2x 1.30e-3 / 3.0e-3 -> 9.5e-4 / 1.9e-3 (1.09e-3
+/// / 2.18e-3), the ring at 2x 3.9e-2 -> 3.2e-2 (3.86e-2), the argmax image at
+/// 2 voxels 2.10e-2 -> 2.00e-2 (2.06e-2).
+struct DeviationBounds {
+    /// A collapse: the vanishing vertex (both, for a midpoint) against the
+    /// facets around the surviving one. 0.4: octopus-low 1x unchanged; 0.15:
+    /// fewer edges in range (cgal_elephant 2x 70.9 -> 62.0%).
+    double collapse = 0.25;
+    /// A smoothing move: the vertex's old position against its facets at the
+    /// new one. None on a voxel staircase (its vertices are half a voxel off
+    /// the PSS surface the smoothing takes them to) and for a session's
+    /// vertices found off the model (QualityBounds::restoring). 0.2:
+    /// octopus-low 2x 4.9e-2.
+    std::optional<double> move = 0.1;
+};
+
 struct OpContext {
     TetMesh& mesh;
     std::vector<VertexKind>& kinds;
@@ -51,6 +72,7 @@ struct OpContext {
     const MlsModel* mls = nullptr;
     const FeatureCurves* curves = nullptr;
     QualityBounds quality;
+    DeviationBounds deviation;
     /// Tagged user feature edges (issue 5, Table 2); null when there are none.
     /// Split and collapse keep it up to date.
     EdgeTags* tags = nullptr;

@@ -3,6 +3,7 @@
 #include "geometry/feature_curves.hpp"
 #include "geometry/mls.hpp"
 #include "geometry/tet_shape.hpp"
+#include "ops/deviation.hpp"
 
 #include <mavr/predicates.hpp>
 
@@ -152,13 +153,19 @@ std::optional<Vec3> volume_target(const OpContext& ctx, const VertexStar& star) 
 }
 
 // The checked move with its back-off: accepted when the ball's minimum
-// quality ends at least at `bound` (none: never) or above where it was.
-bool move_within(OpContext& ctx, const VertexStar& star, const Vec3& target, std::optional<double> bound) {
+// quality ends at least at `bound` (none: never) or above where it was, and
+// with a `deviation` (in local targets), when the old position stays that
+// near the vertex's boundary facets (ops/deviation.hpp).
+bool move_within(OpContext& ctx, const VertexStar& star, const Vec3& target, std::optional<double> bound,
+                 std::optional<double> deviation = std::nullopt) {
     const Vec3 x = ctx.mesh.position(star.v);
     std::optional<double> old_quality;  // computed only when the bound does not decide
     double lambda = 1.0;
     for (int attempt = 0; attempt < 3; ++attempt, lambda *= 0.5) {
         const Vec3 p = x + lambda * (target - x);
+        if (deviation && !star.boundary_link.empty() &&
+            !near_moved_fan(ctx.mesh, star, p, VertexId{}, x, *deviation * ctx.target(p)))
+            continue;
         const double q = ball_quality(ctx.mesh, star, p);
         if (q < 0) continue;
         const bool acceptable = bound && q >= *bound;
@@ -183,9 +190,11 @@ bool off_model(const OpContext& ctx, const VertexStar& star) {
 
 }  // namespace
 
-bool try_move(OpContext& ctx, const VertexStar& star, const Vec3& target, MoveAcceptance acceptance) {
+bool try_move(OpContext& ctx, const VertexStar& star, const Vec3& target, MoveAcceptance acceptance,
+              MoveDeviation deviation) {
     return move_within(ctx, star, target,
-                       acceptance == MoveAcceptance::Acceptable ? std::optional(ctx.quality.acceptable) : std::nullopt);
+                       acceptance == MoveAcceptance::Acceptable ? std::optional(ctx.quality.acceptable) : std::nullopt,
+                       deviation == MoveDeviation::Bounded ? ctx.deviation.move : std::nullopt);
 }
 
 SmoothResult smooth_vertex(OpContext& ctx, VertexId v, VertexStar& star, MoveAcceptance acceptance) {
@@ -202,11 +211,12 @@ SmoothResult smooth_vertex(OpContext& ctx, VertexId v, VertexStar& star, MoveAcc
         case VertexKind::Corner: break;
     }
     if (!target) return SmoothResult::NoTarget;
+    const bool restoring = ctx.quality.restoring && kind != VertexKind::Volume && off_model(ctx, star);
     std::optional<double> bound;
-    if (acceptance == MoveAcceptance::Acceptable)
-        bound = ctx.quality.restoring && kind != VertexKind::Volume && off_model(ctx, star) ? *ctx.quality.restoring
-                                                                                            : ctx.quality.acceptable;
-    return move_within(ctx, star, *target, bound) ? SmoothResult::Moved : SmoothResult::Rejected;
+    if (acceptance == MoveAcceptance::Acceptable) bound = restoring ? *ctx.quality.restoring : ctx.quality.acceptable;
+    std::optional<double> deviation;
+    if (!restoring) deviation = ctx.deviation.move;
+    return move_within(ctx, star, *target, bound, deviation) ? SmoothResult::Moved : SmoothResult::Rejected;
 }
 
 bool optimize_vertex(OpContext& ctx, const VertexStar& star) {

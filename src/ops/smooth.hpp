@@ -41,8 +41,14 @@ Vec3 project_on_interface(const OpContext& ctx, const VertexStar& star, const Ve
 /// The unit normal of the interface at a surface vertex (lo -> hi label).
 Vec3 interface_normal(const TetMesh& mesh, const VertexStar& star);
 
+/// Whether a move is held near the vertex's facets by DeviationBounds::move:
+/// moves made for the mesh's shape are; the interface fit's, which moves
+/// vertices towards the input's samples, are not.
+enum class MoveDeviation { Bounded, Free };
+
 /// Tries to move star.v to `target` with the checks and back-off above.
-bool try_move(OpContext& ctx, const VertexStar& star, const Vec3& target, MoveAcceptance acceptance);
+bool try_move(OpContext& ctx, const VertexStar& star, const Vec3& target, MoveAcceptance acceptance,
+              MoveDeviation deviation = MoveDeviation::Bounded);
 
 /// Moves star.v (a volume or surface vertex; `star` built for it, its ball
 /// editable) uphill on the worst quality of its ball: along the gradient of

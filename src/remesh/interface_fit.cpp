@@ -173,7 +173,7 @@ std::size_t fit_interfaces_to_samples(ops::OpContext& ctx, const InterfaceFitOpt
         samples.clear();
         for (std::size_t i = g.begin; i < g.end; ++i) samples.push_back(misses[i].sample);
         if (!(error.at(*target, samples) < error.at(mesh.position(v), samples))) continue;
-        if (ops::try_move(ctx, star, *target, ops::MoveAcceptance::Acceptable)) {
+        if (ops::try_move(ctx, star, *target, ops::MoveAcceptance::Acceptable, ops::MoveDeviation::Free)) {
             moved[v.index()] = 1;
             ++moves;
         }

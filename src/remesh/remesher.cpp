@@ -626,9 +626,11 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
                        .curves = &curves,
                        .quality = {.acceptable = std::sin(options.min_angle * 3.14159265358979323846 / 180.0),
                                    .restoring = options.reference ? std::optional(kRestoringSine) : std::nullopt},
+                       .deviation = {},
                        .tags = feature_prep.tags.empty() ? nullptr : &feature_prep.tags,
                        .scratch = {},
                        .plan = {}};
+    if (mls.projection() == Projection::Pss) ctx.deviation.move = std::nullopt;  // (DeviationBounds::move says why)
     if (!options.only_labels.empty()) {
         std::vector<Label> selected = options.only_labels;
         std::sort(selected.begin(), selected.end());

@@ -418,6 +418,39 @@ TEST(Collapse, EdgeLengthTestCountsMaterialEdgesOnly) {
     EXPECT_EQ(ops::collapse_edge(f.ctx, c, d), ops::CollapseFailure::EdgeTooLong);
 }
 
+/// Interface x = 2 between labels 1 and 2, its vertex (2, 2, 2) pushed `bump`
+/// into label 2 (the tip of a thin part, one vertex wide).
+MeshData bumped_interface(double bump) {
+    MeshData d = cube_grid(4, [](int i, int, int) { return i < 2 ? 1 : 2; });
+    d.points[2 + 5 * (2 + 5 * 2)].x() += bump;
+    return d;
+}
+
+TEST(Collapse, TipOfTheInterfaceIsNotCutOff) {
+    // Target 1.7: the tip's edges (1.28) are short and test 2 passes, but the
+    // tip, 0.8 off the plane, may not vanish: it is farther than
+    // DeviationBounds::collapse (0.25 targets = 0.425) from the facets a
+    // midpoint collapse (0.53) or a collapse onto the plane would leave. What
+    // may go is the other end, onto the tip.
+    for (const double bound : {0.25, 10.0}) {
+        Fixture f(bumped_interface(0.8), 1.7);
+        f.ctx.deviation.collapse = bound;
+        const VertexId tip = vertex_at(f.mesh, Vec3(2.8, 2, 2)), b = vertex_at(f.mesh, Vec3(2, 2, 1));
+        ASSERT_EQ(f.ctx.kind(tip), VertexKind::Surface);
+        ASSERT_EQ(f.ctx.kind(b), VertexKind::Surface);
+        VertexId survivor;
+        const ops::CollapseFailure result = ops::collapse_edge(f.ctx, tip, b, {}, &survivor);
+        f.expect_valid_and_same_topology();
+        if (bound < 1) {
+            EXPECT_TRUE(result == ops::CollapseFailure::None || result == ops::CollapseFailure::SurfaceDeviation);
+            EXPECT_TRUE(vertex_at(f.mesh, Vec3(2.8, 2, 2)).valid()) << "the tip was cut off";
+        } else {  // unbounded: the midpoint, Table 1's first choice
+            ASSERT_EQ(result, ops::CollapseFailure::None);
+            EXPECT_LT((f.mesh.position(survivor) - Vec3(2.4, 2, 1.5)).norm(), 1e-12);
+        }
+    }
+}
+
 TEST(Collapse, VerticesWithoutAnEdgeAreRefusedAndNothingChanges) {
     Fixture f(cube_grid(4, [](int, int, int) { return 1; }), 10.0);
     const VertexId a = vertex_at(f.mesh, Vec3(1, 1, 1)), b = vertex_at(f.mesh, Vec3(3, 3, 3));
@@ -632,6 +665,25 @@ TEST(Smooth, SurfaceVertexOffItsModelGoesBackUnderTheLowerBound) {
             EXPECT_EQ(ops::smooth_vertex(f.ctx, v, star), ops::SmoothResult::Rejected);
             EXPECT_EQ(f.mesh.position(v), Vec3(2, 2, 2));
         }
+        f.expect_valid_and_same_topology();
+    }
+}
+
+TEST(Smooth, MoveThatFlattensATipStopsNearWhereItWas) {
+    // Flattening the bump would take the vertex 0.5 from where it was; the
+    // back-off stops it within DeviationBounds::move (0.1 targets = 0.16) of
+    // its facets. Without the bound (a voxel staircase) it goes all the way.
+    for (const bool bounded : {true, false}) {
+        Fixture f(bumped_interface(0.5), 1.6);
+        if (!bounded) f.ctx.deviation.move = std::nullopt;
+        const VertexId tip = vertex_at(f.mesh, Vec3(2.5, 2, 2));
+        VertexStar star;
+        build_star(f.mesh, tip, star);
+        EXPECT_TRUE(ops::try_move(f.ctx, star, Vec3(2, 2, 2), ops::MoveAcceptance::Improving));
+        if (bounded)
+            EXPECT_GE(f.mesh.position(tip).x(), 2.5 - 0.16);
+        else
+            EXPECT_EQ(f.mesh.position(tip), Vec3(2, 2, 2));
         f.expect_valid_and_same_topology();
     }
 }
