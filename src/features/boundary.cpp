@@ -1,4 +1,5 @@
-// The outer boundary (facets between a material tet and an imaginary tet),
+// The outer boundary (facets between a material tet and an imaginary tet, or
+// a dummy one in a mesh without imaginary layer),
 // its facet graph, feature chains and tagged polylines.
 #include "features/features.hpp"
 
@@ -22,12 +23,13 @@ double OuterBoundary::angle(std::size_t f, int k) const {
     return std::acos(c) * 180.0 / kPi;
 }
 
-OuterBoundary outer_boundary(const TetMesh& mesh) {
+OuterBoundary outer_boundary(const TetMesh& mesh, OuterSide side) {
     OuterBoundary b;
+    auto outside = [side](Label l) { return side == OuterSide::Imaginary ? is_imaginary_label(l) : is_dummy_label(l); };
     mesh.for_each_tet([&](TetId t) {
         if (!is_material_label(mesh.label(t))) return;
         for (int i = 0; i < 4; ++i) {
-            if (!is_imaginary_label(mesh.label(mesh.neighbor(t, i)))) continue;
+            if (!outside(mesh.label(mesh.neighbor(t, i)))) continue;
             const auto& f = kTetFace[i];
             const std::array<VertexId, 3> v{mesh.vertex(t, f[0]), mesh.vertex(t, f[1]), mesh.vertex(t, f[2])};
             const Vec3 &p0 = mesh.position(v[0]), &p1 = mesh.position(v[1]), &p2 = mesh.position(v[2]);

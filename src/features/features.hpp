@@ -40,7 +40,12 @@ struct OuterBoundary {
     double angle(std::size_t f, int k) const;
 };
 
-OuterBoundary outer_boundary(const TetMesh& mesh);
+/// Which tets the outer boundary's facets face: the imaginary layer's, or,
+/// in a mesh without one (its boundary self-intersects, TetGen refused it),
+/// the dummy tets around the material.
+enum class OuterSide { Imaginary, Dummy };
+
+OuterBoundary outer_boundary(const TetMesh& mesh, OuterSide side = OuterSide::Imaginary);
 
 /// Crease edges (sorted): edges of two outer facets whose normals are more
 /// than `angle_degrees` apart.

@@ -107,12 +107,18 @@ bool repair_crease_network(const TetMesh& mesh, std::vector<Edge>& creases, cons
 
 // Creases of the outer boundary (angle, VSA, or auto): segment it, then label
 // the imaginary tets by region; the region borders become feature polylines
-// (their sharp turns corners) and the open creases tagged polylines.
+// (their sharp turns corners) and the open creases tagged polylines. A mesh
+// without imaginary layer (its boundary self-intersects: TetGen refuses it)
+// has no imaginary tets to label: its creases, found on the facets next to the
+// dummy tets, all become tagged polylines (selfintersecting_ring: the bar's
+// edges, rounded by the MLS surface without them).
 void detect_creases(TetMesh& mesh, const FeatureOptions& options, const std::function<double(const Vec3&)>& target,
                     Prepared& out, std::vector<VertexId>& frozen, std::vector<std::string>& notes) {
-    const OuterBoundary boundary = outer_boundary(mesh);
+    OuterBoundary boundary = outer_boundary(mesh);
+    const bool layer = boundary.size() > 0;
+    if (!layer) boundary = outer_boundary(mesh, OuterSide::Dummy);
     if (boundary.size() == 0) {
-        notes.push_back("no outer boundary next to imaginary tets: no crease detection");
+        notes.push_back("no outer boundary: no crease detection");
         return;
     }
     const bool automatic = options.detection == FeatureDetection::Auto;
@@ -184,15 +190,24 @@ void detect_creases(TetMesh& mesh, const FeatureOptions& options, const std::fun
     out.corners.insert(out.corners.end(), turns.begin(), turns.end());
     const int regions = region_count(region);
     LabellingStats stats;
-    if (regions > 1) stats = label_imaginary_tets(mesh, boundary, region);
-    if (!open.empty()) tag_polylines(open, {}, {}, out.tags);
+    if (!layer) {
+        std::vector<Edge> tagged = open;
+        for (const auto& c : chains)
+            for (std::size_t k = 0; k + 1 < c.size(); ++k) tagged.push_back({c[k], c[k + 1]});
+        tag_polylines(tagged, {}, turns, out.tags);
+    } else {
+        if (regions > 1) stats = label_imaginary_tets(mesh, boundary, region);
+        if (!open.empty()) tag_polylines(open, {}, {}, out.tags);
+    }
     notes.push_back(fmt::format("creases by {}: {} regions, {} feature polylines ({} crease edges{}, {} open crease edges "
                                 "tagged, {} sharp turns made corners, {} crease edges of pieces shorter than "
-                                "{:g} target lengths dropped), {} imaginary critical edges split, "
-                                "{} imaginary tets labelled, {} boundary vertices with a spurious label",
+                                "{:g} target lengths dropped), {}",
                                 how, regions, chains.size(), creases.size(), repaired, open.size(), turns.size(), pruned,
-                                options.min_crease_length, stats.critical_edges_split, stats.tets_labelled,
-                                stats.spurious_vertices));
+                                options.min_crease_length,
+                                layer ? fmt::format("{} imaginary critical edges split, {} imaginary tets labelled, {} "
+                                                    "boundary vertices with a spurious label",
+                                                    stats.critical_edges_split, stats.tets_labelled, stats.spurious_vertices)
+                                      : std::string("no imaginary layer: all of them tagged polylines")));
 }
 
 }  // namespace

@@ -353,7 +353,9 @@ TEST(UserFeatures, MeditEdgesOfTheInput) {
     }
     data.corners.push_back(0);
     TetMesh mesh = TetMesh::from_mesh_data(data);
-    const auto p = features::prepare_features(mesh, data, {.use_input_features = true});
+    // (no detection: the cube's creases, found next to the dummy tets of a
+    // mesh without imaginary layer, would be tagged too)
+    const auto p = features::prepare_features(mesh, data, {.detection = FeatureDetection::None, .use_input_features = true});
     EXPECT_EQ(tagged_edges(p), 4u);
     ASSERT_EQ(p.input_features.polylines.size(), 1u);
     EXPECT_EQ(p.input_features.polylines[0].points.size(), 5u);
@@ -416,6 +418,7 @@ TEST(UserFeatures, PolylineTextAndMeditFeatureFiles) {
     for (const char* name : {"line.txt", "line.mesh"}) {
         write_feature_file(dir / name, set);
         FeatureOptions options;
+        options.detection = FeatureDetection::None;  // (the user's line alone)
         options.curves = read_feature_file(dir / name);
         ASSERT_EQ(options.curves.polylines.size(), 1u) << name;
         TetMesh mesh = TetMesh::from_mesh_data(data);
@@ -451,7 +454,7 @@ TEST(UserFeatures, GmshAndVtkLinesAndVertices) {
         const MeshData back = read_mesh(dir / name);
         EXPECT_EQ(back.edges.size(), 4u) << name;
         TetMesh mesh = TetMesh::from_mesh_data(back);
-        const auto p = features::prepare_features(mesh, back, {.use_input_features = true});
+        const auto p = features::prepare_features(mesh, back, {.detection = FeatureDetection::None, .use_input_features = true});
         EXPECT_EQ(tagged_edges(p), 4u) << name;
         // the corner in the middle cuts the polyline in two
         EXPECT_EQ(p.input_features.polylines.size(), 2u) << name;
@@ -587,6 +590,7 @@ TEST(FreePolylines, PointsInFacetsAndOnEdgesAreEmbeddedAsOneTaggedChain) {
         std::vector<Vec3> original(mesh.vertex_capacity(), Vec3::Zero());
         mesh.for_each_vertex([&](VertexId v) { original[v.index()] = mesh.position(v); });
         FeatureOptions options;
+        options.detection = FeatureDetection::None;  // (the free curve alone)
         options.curves = parse_feature_polylines(kFreeCurve, "free.txt");
         const auto p = features::prepare_features(mesh, data, options);
         EXPECT_TRUE(mesh.validate().ok()) << mesh.validate().summary();
@@ -824,6 +828,41 @@ std::size_t distinct_corners(const MeshData& m) {
 }
 
 }  // namespace
+
+TEST(AngleFeatures, WithoutImaginaryLayerCreasesBecomeTaggedPolylines) {
+    // No imaginary layer (as for an input whose boundary self-intersects):
+    // the creases are found on the facets next to the dummy tets and tagged;
+    // the cube's corners, crease and face vertices get their kinds from the
+    // tags. (4 edges a side: auto asks for 4 crease edges a polyline.)
+    TetMesh mesh = TetMesh::from_mesh_data(cube_grid(4));
+    ASSERT_EQ(features::outer_boundary(mesh).size(), 0u);
+    ASSERT_GT(features::outer_boundary(mesh, features::OuterSide::Dummy).size(), 0u);
+    FeatureOptions options;
+    options.detection = FeatureDetection::Auto;
+    const auto prepared = features::prepare_features(mesh, cube_grid(4), options);
+    EXPECT_TRUE(prepared.creases_kept) << prepared.summary;
+    EXPECT_EQ(prepared.input_features.polylines.size(), 12u) << prepared.summary;
+    EXPECT_NE(prepared.summary.find("tagged polylines"), std::string::npos) << prepared.summary;
+    EXPECT_TRUE(mesh.validate().ok());
+    std::vector<VertexKind> kinds = classify_all(mesh, &prepared.tags);
+    features::apply_corners(prepared, kinds);
+    int corners = 0, features_ = 0, surface = 0;
+    mesh.for_each_vertex([&](VertexId v) {
+        if (mesh.is_dummy(v)) return;
+        const Vec3 p = mesh.position(v);
+        int on_faces = 0;
+        for (int k = 0; k < 3; ++k) on_faces += (p[k] == 0.0 || p[k] == 1.0) ? 1 : 0;
+        if (on_faces == 0) return;
+        const VertexKind expected = on_faces == 3 ? VertexKind::Corner : on_faces == 2 ? VertexKind::Feature : VertexKind::Surface;
+        EXPECT_EQ(kinds[v.index()], expected) << "vertex at " << p.transpose();
+        corners += kinds[v.index()] == VertexKind::Corner;
+        features_ += kinds[v.index()] == VertexKind::Feature;
+        surface += kinds[v.index()] == VertexKind::Surface;
+    });
+    EXPECT_EQ(corners, 8);
+    EXPECT_EQ(features_, 12 * 3);
+    EXPECT_EQ(surface, 6 * 9);
+}
 
 TEST(RemeshFeatures, CubeCreasesAndCornersSurvive) {
     for (auto detection : {FeatureDetection::Angle, FeatureDetection::Vsa, FeatureDetection::Auto}) {
