@@ -276,8 +276,8 @@ CollapseFailure check_placement(OpContext& ctx, const VertexStar& moving, const 
     // Fidelity: where a boundary vertex vanishes, the interface around p
     // must still pass near it (ops/deviation.hpp). Around p: the facets of
     // both stars but those of the shell.
-    if (!moving.boundary_link.empty()) {
-        const double limit = ctx.deviation.collapse * ctx.target(p);
+    if (ctx.deviation.collapse && !moving.boundary_link.empty()) {
+        const double limit = *ctx.deviation.collapse * ctx.target(p);
         auto kept_near = [&](const Vec3& x) {
             return near_moved_fan(mesh, moving, p, b, x, limit) || near_moved_fan(mesh, staying, p, a, x, limit);
         };

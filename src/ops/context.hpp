@@ -43,22 +43,29 @@ struct QualityBounds {
 
 /// How far the position a boundary vertex leaves may end from the interface
 /// facets around where it goes, in local targets (ops/deviation.hpp).
-/// Measured on the inputs that missed the fidelity bound (meshcheck's
-/// interface Hausdorff distance at most L/2 over the diagonal), with both:
-/// octopus-low 1x / 2x 5.4e-2 / 8.9e-2 -> 1.5e-2 / 2.6e-2 (bounds 2.0e-2 /
-/// 4.0e-2), cgal_elephant 1x / 2x 1.30e-3 / 3.0e-3 -> 9.5e-4 / 1.9e-3 (1.09e-3
-/// / 2.18e-3), the ring at 2x 3.9e-2 -> 3.2e-2 (3.86e-2), the argmax image at
-/// 2 voxels 2.10e-2 -> 2.00e-2 (2.06e-2).
+/// Benchmark at 9f6f137 against 3548f7b (bench/RESULTS.md), meshcheck's
+/// interface Hausdorff distance: octopus-low 1x / 2x 5.4e-2 / 8.9e-2 ->
+/// 1.5e-2 / 2.6e-2 (the bounds 2.0e-2 / 4.0e-2), cgal_elephant 1x
+/// 1.30e-3 -> 9.0e-4 (1.09e-3), the ring at 2x 3.9e-2 -> 3.2e-2 (3.86e-2),
+/// the argmax image at 2 voxels 2.09e-2 -> 2.05e-2 (2.06e-2); the minimum
+/// dihedral angles stay above 21 degrees where they were (t16 1x 29.9 ->
+/// 27.9), edges within [4/5, 4/3] l -1.4 to +0.4 points. Both off in a
+/// session step (--reference): its mesh is a previous output, whose shape is
+/// not the detail to keep (the original's model gives that back); with them
+/// hand's 4, 2, 1 session ended at 6.2e-3, without at 5.9e-3 (direct 5.7e-3,
+/// meshcheck's floor 5.9e-3), t16's at 1.12e-2 / 1.08e-2 (direct 1.18e-2).
 struct DeviationBounds {
     /// A collapse: the vanishing vertex (both, for a midpoint) against the
-    /// facets around the surviving one. 0.4: octopus-low 1x unchanged; 0.15:
-    /// fewer edges in range (cgal_elephant 2x 70.9 -> 62.0%).
-    double collapse = 0.25;
+    /// facets around the surviving one; none: no bound. Alone (no move
+    /// bound): octopus-low 1x 2.3e-2; 0.4: 5.5e-2 (the tentacle tip still
+    /// goes); 0.15: fewer edges in range (cgal_elephant 2x 70.9 -> 62.0%).
+    std::optional<double> collapse = 0.25;
     /// A smoothing move: the vertex's old position against its facets at the
-    /// new one. None on a voxel staircase (its vertices are half a voxel off
-    /// the PSS surface the smoothing takes them to) and for a session's
-    /// vertices found off the model (QualityBounds::restoring). 0.2:
-    /// octopus-low 2x 4.9e-2.
+    /// new one (the back-off stops a move at the bound). None on a voxel
+    /// staircase (its vertices are half a voxel off the PSS surface the
+    /// smoothing takes them to); never for a vertex found off the model
+    /// (QualityBounds::restoring) nor for the interface fit's moves towards
+    /// the input. 0.15: octopus-low 1x 2.3e-2.
     std::optional<double> move = 0.1;
 };
 

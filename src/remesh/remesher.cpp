@@ -630,7 +630,8 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
                        .tags = feature_prep.tags.empty() ? nullptr : &feature_prep.tags,
                        .scratch = {},
                        .plan = {}};
-    if (mls.projection() == Projection::Pss) ctx.deviation.move = std::nullopt;  // (DeviationBounds::move says why)
+    if (mls.projection() == Projection::Pss || options.reference) ctx.deviation.move = std::nullopt;
+    if (options.reference) ctx.deviation.collapse = std::nullopt;  // (DeviationBounds says why)
     if (!options.only_labels.empty()) {
         std::vector<Label> selected = options.only_labels;
         std::sort(selected.begin(), selected.end());
