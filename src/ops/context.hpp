@@ -60,8 +60,11 @@ struct DeviationBounds {
     /// bound): octopus-low 1x 2.3e-2; 0.4: 5.5e-2 (the tentacle tip still
     /// goes); 0.15: fewer edges in range (cgal_elephant 2x 70.9 -> 62.0%).
     std::optional<double> collapse = 0.25;
-    /// A smoothing move: the vertex's old position against its facets at the
-    /// new one (the back-off stops a move at the bound). None on a voxel
+    /// A smoothing move where the boundary is sharp (ops::sharp_fan): the
+    /// vertex's old position against its facets at the new one (the back-off
+    /// stops a move at the bound). Everywhere, not only where sharp: t16 1x
+    /// 29.4 -> 27.9 degrees, hand 2x 89.9 -> 89.1% of edges in range,
+    /// octopus-low 2x 2.3e-2 -> 2.6e-2. None on a voxel
     /// staircase (its vertices are half a voxel off the PSS surface the
     /// smoothing takes them to); never for a vertex found off the model
     /// (QualityBounds::restoring) nor for the interface fit's moves towards

@@ -154,18 +154,18 @@ std::optional<Vec3> volume_target(const OpContext& ctx, const VertexStar& star) 
 
 // The checked move with its back-off: accepted when the ball's minimum
 // quality ends at least at `bound` (none: never) or above where it was, and
-// with a `deviation` (in local targets), when the old position stays that
-// near the vertex's boundary facets (ops/deviation.hpp).
+// with a `deviation` (in local targets), where the boundary around the vertex
+// is sharp, when the old position stays that near the vertex's boundary
+// facets (ops/deviation.hpp).
 bool move_within(OpContext& ctx, const VertexStar& star, const Vec3& target, std::optional<double> bound,
                  std::optional<double> deviation = std::nullopt) {
     const Vec3 x = ctx.mesh.position(star.v);
+    const bool sharp = deviation && !star.boundary_link.empty() && sharp_fan(ctx.mesh, star);
     std::optional<double> old_quality;  // computed only when the bound does not decide
     double lambda = 1.0;
     for (int attempt = 0; attempt < 3; ++attempt, lambda *= 0.5) {
         const Vec3 p = x + lambda * (target - x);
-        if (deviation && !star.boundary_link.empty() &&
-            !near_moved_fan(ctx.mesh, star, p, VertexId{}, x, *deviation * ctx.target(p)))
-            continue;
+        if (sharp && !near_moved_fan(ctx.mesh, star, p, VertexId{}, x, *deviation * ctx.target(p))) continue;
         const double q = ball_quality(ctx.mesh, star, p);
         if (q < 0) continue;
         const bool acceptable = bound && q >= *bound;

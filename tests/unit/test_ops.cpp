@@ -6,6 +6,7 @@
 #include "geometry/tet_shape.hpp"
 #include "ops/boundary_flip.hpp"
 #include "ops/collapse.hpp"
+#include "ops/deviation.hpp"
 #include "ops/flip.hpp"
 #include "ops/smooth.hpp"
 #include "ops/split.hpp"
@@ -685,6 +686,17 @@ TEST(Smooth, MoveThatFlattensATipStopsNearWhereItWas) {
         else
             EXPECT_EQ(f.mesh.position(tip), Vec3(2, 2, 2));
         f.expect_valid_and_same_topology();
+    }
+}
+
+TEST(Smooth, MoveBoundHoldsOnlyWhereTheBoundaryIsSharp) {
+    // A flat interface vertex is not sharp (a move in its plane cuts nothing
+    // off); the bumped one is (its facets 53 degrees apart).
+    for (const double bump : {0.0, 0.5}) {
+        Fixture f(bumped_interface(bump), 1.6);
+        VertexStar star;
+        build_star(f.mesh, vertex_at(f.mesh, Vec3(2 + bump, 2, 2)), star);
+        EXPECT_EQ(ops::sharp_fan(f.mesh, star), bump > 0) << "bump " << bump;
     }
 }
 
