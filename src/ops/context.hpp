@@ -60,7 +60,8 @@ struct DeviationBounds {
     /// bound): octopus-low 1x 2.3e-2; 0.4: 5.5e-2 (the tentacle tip still
     /// goes); 0.15: fewer edges in range (cgal_elephant 2x 70.9 -> 62.0%).
     std::optional<double> collapse = 0.25;
-    /// A smoothing move where the boundary is sharp (ops::sharp_fan): the
+    /// A smoothing move of a surface vertex where the boundary is sharp
+    /// (ops::sharp_fan; feature vertices slide along their curve): the
     /// vertex's old position against its facets at the new one (the back-off
     /// stops a move at the bound). Everywhere, not only where sharp: t16 1x
     /// 29.4 -> 27.9 degrees, hand 2x 89.9 -> 89.1% of edges in range,

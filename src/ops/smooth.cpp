@@ -160,7 +160,10 @@ std::optional<Vec3> volume_target(const OpContext& ctx, const VertexStar& star) 
 bool move_within(OpContext& ctx, const VertexStar& star, const Vec3& target, std::optional<double> bound,
                  std::optional<double> deviation = std::nullopt) {
     const Vec3 x = ctx.mesh.position(star.v);
-    const bool sharp = deviation && !star.boundary_link.empty() && sharp_fan(ctx.mesh, star);
+    // (feature vertices slide along their input curve, whose sharp turns are
+    // corners that never move: the bound held their moves and cost quality
+    // next to creases, t16 graded l_V = 8 l_B 29.6 -> 20.9 degrees)
+    const bool sharp = deviation && ctx.kind(star.v) == VertexKind::Surface && sharp_fan(ctx.mesh, star);
     std::optional<double> old_quality;  // computed only when the bound does not decide
     double lambda = 1.0;
     for (int attempt = 0; attempt < 3; ++attempt, lambda *= 0.5) {
