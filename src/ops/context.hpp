@@ -43,17 +43,17 @@ struct QualityBounds {
 
 /// How far the position a boundary vertex leaves may end from the interface
 /// facets around where it goes, in local targets (ops/deviation.hpp).
-/// Benchmark at 9f6f137 against 3548f7b (bench/RESULTS.md), meshcheck's
+/// Benchmark at df5c28d against 3548f7b (bench/RESULTS.md), meshcheck's
 /// interface Hausdorff distance: octopus-low 1x / 2x 5.4e-2 / 8.9e-2 ->
-/// 1.5e-2 / 2.6e-2 (the bounds 2.0e-2 / 4.0e-2), cgal_elephant 1x
-/// 1.30e-3 -> 9.0e-4 (1.09e-3), the ring at 2x 3.9e-2 -> 3.2e-2 (3.86e-2),
-/// the argmax image at 2 voxels 2.09e-2 -> 2.05e-2 (2.06e-2); the minimum
-/// dihedral angles stay above 21 degrees where they were (t16 1x 29.9 ->
-/// 27.9), edges within [4/5, 4/3] l -1.4 to +0.4 points. Both off in a
-/// session step (--reference): its mesh is a previous output, whose shape is
-/// not the detail to keep (the original's model gives that back); with them
-/// hand's 4, 2, 1 session ended at 6.2e-3, without at 5.9e-3 (direct 5.7e-3,
-/// meshcheck's floor 5.9e-3), t16's at 1.12e-2 / 1.08e-2 (direct 1.18e-2).
+/// 1.4e-2 / 2.3e-2 (the bounds 2.0e-2 / 4.0e-2), cgal_elephant 1x /
+/// 2x 1.30e-3 / 3.0e-3 -> 8.3e-4 / 2.0e-3 (1.09e-3 / 2.18e-3), the argmax
+/// image at 2 voxels 2.09e-2 -> 1.95e-2 (2.06e-2); cost: cgal_elephant 2x's
+/// minimum dihedral 27.0 -> 22.4 degrees, hand 2x's edges in [4/5, 4/3] l
+/// 90.5 -> 89.9%. The driver turns both off in a session step (--reference):
+/// its mesh is a previous output, whose shape is not the detail to keep (the
+/// original's model gives that back); with them hand's 4, 2, 1 session ended
+/// at 6.2e-3, without at 5.9e-3 (meshcheck's floor 5.9e-3), t16's at 1.12e-2
+/// / 1.08e-2.
 struct DeviationBounds {
     /// A collapse: the vanishing vertex (both, for a midpoint) against the
     /// facets around the surviving one; none: no bound. Alone (no move
@@ -65,11 +65,10 @@ struct DeviationBounds {
     /// vertex's old position against its facets at the new one (the back-off
     /// stops a move at the bound). Everywhere, not only where sharp: t16 1x
     /// 29.4 -> 27.9 degrees, hand 2x 89.9 -> 89.1% of edges in range,
-    /// octopus-low 2x 2.3e-2 -> 2.6e-2. None on a voxel
-    /// staircase (its vertices are half a voxel off the PSS surface the
-    /// smoothing takes them to); never for a vertex found off the model
-    /// (QualityBounds::restoring) nor for the interface fit's moves towards
-    /// the input. 0.15: octopus-low 1x 2.3e-2.
+    /// octopus-low 2x 2.3e-2 -> 2.6e-2. None on a voxel staircase (its
+    /// vertices are half a voxel off the PSS surface the smoothing takes them
+    /// to); never for the interface fit's moves towards the input
+    /// (MoveDeviation::Free). 0.15: octopus-low 1x 2.3e-2.
     std::optional<double> move = 0.1;
 };
 

@@ -13,7 +13,6 @@
 #pragma once
 
 #include "geometry/closest_point.hpp"
-#include "geometry/tet_shape.hpp"
 #include "remesh/feature_complex.hpp"
 
 #include <mavr/tet_mesh.hpp>
@@ -35,31 +34,23 @@ inline bool near_moved_fan(const TetMesh& mesh, const VertexStar& star, const Ve
 
 /// Is the boundary around star.v sharp: two of its facets whose outward
 /// normals are more than 45 degrees apart (the tip of a thin part, a crease,
-/// a fold)? Feature vertices (on a 1-junction or a tagged curve) always are.
+/// a fold)? A vertex of other than two labels (no single interface) is.
 /// Where it is not, a smoothing move within the tangent plane cannot cut
 /// anything off, and the move bound only costs quality.
 inline bool sharp_fan(const TetMesh& mesh, const VertexStar& star) {
     constexpr double kCos45 = 0.70710678118654752;
+    constexpr int kMaxFacets = 64;  // (a vertex with more is no smooth patch)
     if (star.labels.size() != 2) return true;
-    // the facets as faces of the lower label's tets: consistently oriented
-    const Label lo = star.labels.front();
-    Vec3 normals[64];
+    Vec3 normals[kMaxFacets];
     int n = 0;
-    for (TetId t : star.ball) {
-        if (mesh.label(t) != lo) continue;
-        const int iv = mesh.local_index(t, star.v);
-        for (int i = 0; i < 4; ++i) {
-            if (i == iv || mesh.label(mesh.neighbor(t, i)) == lo) continue;
-            const auto& f = kTetFace[i];
-            const Vec3 &p0 = mesh.position(mesh.vertex(t, f[0])), &p1 = mesh.position(mesh.vertex(t, f[1])),
-                       &p2 = mesh.position(mesh.vertex(t, f[2]));
-            const Vec3 m = (p1 - p0).cross(p2 - p0);
-            const double len = m.norm();
-            if (!(len > 0)) continue;
-            if (n == 64) return true;  // (a vertex with that many facets is no smooth patch)
-            normals[n++] = m / len;
-        }
-    }
+    bool crowded = false;
+    for_each_lower_facet_normal(mesh, star, [&](const Vec3& m) {
+        const double len = m.norm();
+        if (!(len > 0)) return;
+        if (n == kMaxFacets) crowded = true;
+        else normals[n++] = m / len;
+    });
+    if (crowded) return true;
     for (int i = 0; i < n; ++i)
         for (int j = i + 1; j < n; ++j)
             if (normals[i].dot(normals[j]) < kCos45) return true;

@@ -33,18 +33,7 @@ double ball_quality(const TetMesh& mesh, const VertexStar& star, const Vec3& p) 
 // label of S(v) to the higher one.
 Vec3 interface_normal(const TetMesh& mesh, const VertexStar& star) {
     Vec3 n = Vec3::Zero();
-    const Label lo = star.labels.front();
-    for (TetId t : star.ball) {
-        if (mesh.label(t) != lo) continue;
-        const int iv = mesh.local_index(t, star.v);
-        for (int i = 0; i < 4; ++i) {
-            if (i == iv || mesh.label(mesh.neighbor(t, i)) == lo) continue;
-            const auto& f = kTetFace[i];
-            const Vec3 &p0 = mesh.position(mesh.vertex(t, f[0])), &p1 = mesh.position(mesh.vertex(t, f[1])),
-                       &p2 = mesh.position(mesh.vertex(t, f[2]));
-            n += (p1 - p0).cross(p2 - p0);  // outward of the lo tet: lo -> hi
-        }
-    }
+    for_each_lower_facet_normal(mesh, star, [&](const Vec3& m) { n += m; });
     const double len = n.norm();
     return len > 0 ? Vec3(n / len) : Vec3::Zero();
 }
@@ -214,12 +203,11 @@ SmoothResult smooth_vertex(OpContext& ctx, VertexId v, VertexStar& star, MoveAcc
         case VertexKind::Corner: break;
     }
     if (!target) return SmoothResult::NoTarget;
-    const bool restoring = ctx.quality.restoring && kind != VertexKind::Volume && off_model(ctx, star);
     std::optional<double> bound;
-    if (acceptance == MoveAcceptance::Acceptable) bound = restoring ? *ctx.quality.restoring : ctx.quality.acceptable;
-    std::optional<double> deviation;
-    if (!restoring) deviation = ctx.deviation.move;
-    return move_within(ctx, star, *target, bound, deviation) ? SmoothResult::Moved : SmoothResult::Rejected;
+    if (acceptance == MoveAcceptance::Acceptable)
+        bound = ctx.quality.restoring && kind != VertexKind::Volume && off_model(ctx, star) ? *ctx.quality.restoring
+                                                                                            : ctx.quality.acceptable;
+    return move_within(ctx, star, *target, bound, ctx.deviation.move) ? SmoothResult::Moved : SmoothResult::Rejected;
 }
 
 bool optimize_vertex(OpContext& ctx, const VertexStar& star) {

@@ -81,6 +81,25 @@ void build_star(const TetMesh& mesh, VertexId v, VertexStar& star, const EdgeTag
 /// (callers that walked the ball for a cheaper test first).
 void complete_star(const TetMesh& mesh, VertexStar& star, const EdgeTags* tags = nullptr);
 
+/// Calls f(n) for each boundary facet around star.v that is a face of a tet
+/// of the lowest label of S(v), with its normal n (not normalised: twice the
+/// area) oriented outward of that tet, from the lowest label to the higher
+/// one: a surface vertex's interface facets, consistently oriented.
+template <class F> void for_each_lower_facet_normal(const TetMesh& mesh, const VertexStar& star, F&& f) {
+    const Label lo = star.labels.front();
+    for (TetId t : star.ball) {
+        if (mesh.label(t) != lo) continue;
+        const int iv = mesh.local_index(t, star.v);
+        for (int i = 0; i < 4; ++i) {
+            if (i == iv || mesh.label(mesh.neighbor(t, i)) == lo) continue;
+            const auto& k = kTetFace[i];
+            const Vec3 &p0 = mesh.position(mesh.vertex(t, k[0])), &p1 = mesh.position(mesh.vertex(t, k[1])),
+                       &p2 = mesh.position(mesh.vertex(t, k[2]));
+            f(Vec3((p1 - p0).cross(p2 - p0)));
+        }
+    }
+}
+
 /// The vertex type from its star. A vertex on tagged edges is a feature
 /// vertex only if it has exactly two feature edges, both tagged with the same
 /// polyline and S(e) = S(v); polyline ends and crossings are corners.

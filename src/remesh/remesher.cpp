@@ -630,8 +630,9 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
                        .tags = feature_prep.tags.empty() ? nullptr : &feature_prep.tags,
                        .scratch = {},
                        .plan = {}};
+    // (DeviationBounds says why: voxel staircases, session steps)
     if (mls.projection() == Projection::Pss || options.reference) ctx.deviation.move = std::nullopt;
-    if (options.reference) ctx.deviation.collapse = std::nullopt;  // (DeviationBounds says why)
+    if (options.reference) ctx.deviation.collapse = std::nullopt;
     if (!options.only_labels.empty()) {
         std::vector<Label> selected = options.only_labels;
         std::sort(selected.begin(), selected.end());
