@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <optional>
 
 namespace mavr {
 
@@ -54,6 +55,16 @@ inline double min_dihedral_degrees(const Vec3& a, const Vec3& b, const Vec3& c, 
             best = std::min(best, std::acos(c0) * 180.0 / 3.14159265358979323846);
         }
     return best;
+}
+
+/// Circumcentre of the tet (a, b, c, d), closed form (a + the solution of
+/// 2 [b-a; c-a; d-a] x = [|b-a|^2; |c-a|^2; |d-a|^2]); nullopt when the tet is
+/// flat.
+inline std::optional<Vec3> circumcenter(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) {
+    const Vec3 u = b - a, v = c - a, w = d - a;
+    const double det = 2.0 * u.dot(v.cross(w));
+    if (!(std::abs(det) > 0)) return std::nullopt;
+    return a + (u.squaredNorm() * v.cross(w) + v.squaredNorm() * w.cross(u) + w.squaredNorm() * u.cross(v)) / det;
 }
 
 }  // namespace mavr

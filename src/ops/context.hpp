@@ -25,7 +25,8 @@ struct QualityBounds {
     /// still accepted while the result stays above this; the driver sets it
     /// to sin(--min-angle) (default 25 degrees).
     double acceptable = 0.342;
-    /// A flip must improve the local minimum by at least this much.
+    /// A flip, and a move that must improve (MoveAcceptance::Improving), must
+    /// raise the local minimum by at least this much.
     double flip_gain = 1e-3;
     /// Sessions: the bound of a smoothing move that puts a boundary vertex
     /// found off its model back onto it (smooth.hpp); none: the acceptable

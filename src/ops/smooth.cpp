@@ -86,8 +86,9 @@ std::optional<Vec3> feature_target(const OpContext& ctx, const VertexStar& star)
 // lengths around v), not its level, which the splits and collapses set (with
 // the absolute target lengths, coarsening quadDomainCube to 8 voxels kept
 // 5360 tets instead of 932, and a session 4, 2, 1 on hand.mesh ended 4.5
-// times farther from the input). Volume vertices, within [4/5, 4/3] of the
-// local target with half and half against the Laplacian alone: hand graded
+// times farther from the input). Measured on volume vertices (before they
+// moved to the ODT point below), within [4/5, 4/3] of the local target with
+// half and half against the Laplacian alone: hand graded
 // (l_V = 8 l_B, gradation 1.5) 82.5 -> 84.6%, uniform hand 1x 88.2 -> 89.0%,
 // cgal_sphere 89.1 -> 90.4%, tinyBoxt 89.8 -> 90.9%, the minimum dihedral
 // angle unchanged; all the way to the length points, a point more, but
@@ -137,7 +138,42 @@ std::optional<Vec3> surface_target(const OpContext& ctx, const VertexStar& star)
     return project_on_interface(ctx, star, x + d - d.dot(n) * n);
 }
 
+// Volume vertices: the optimal Delaunay triangulation point (Chen and Xu,
+// "Optimal Delaunay triangulations", 2004; Alliez, Cohen-Steiner, Yvinec and
+// Desbrun, "Variational tetrahedral meshing", 2005, section 4): the mean of
+// the circumcentres of the ball's tets weighted by their volume and by the
+// density 1 / h^3 of the target at their centroid, the point that minimises
+// the interpolation error of the ball for that density. It evens out the tets'
+// sizes, not only the vertex's edges (the balanced point of its neighbours,
+// kept for a ball with a flat tet). Against the balanced point, on the 31
+// runs of the main benchmark: edges within [4/5, 4/3] l 80.6 -> 82.2% on
+// average, 90% or more on 13 runs instead of 7 (t16 1x 87.4 -> 90.1%,
+// cgal_sphere 2x 86.7 -> 91.0%), minimum dihedral angles up where they were
+// lowest (cgal_elephant 2x 22.4 -> 29.7 degrees, the ring 0.5x 23.6 -> 28.7),
+// the same time; interface distances vary both ways (geometric mean +5%,
+// octopus-low 1.4 times farther but within the bound at 1x and 2x).
+// Interior vertices alone (ODT only where no neighbour is on an interface):
+// 8 runs at 90%.
+std::optional<Vec3> odt_point(const OpContext& ctx, const VertexStar& star) {
+    const TetMesh& mesh = ctx.mesh;
+    Vec3 sum = Vec3::Zero();
+    double weights = 0;
+    for (TetId t : star.ball) {
+        if (mesh.is_dummy(t)) return std::nullopt;
+        const auto c = mesh.corners(t);
+        const std::optional<Vec3> center = circumcenter(c[0], c[1], c[2], c[3]);
+        if (!center) return std::nullopt;
+        const double h = ctx.target((c[0] + c[1] + c[2] + c[3]) / 4.0);
+        const double w = std::abs((c[1] - c[0]).dot((c[2] - c[0]).cross(c[3] - c[0]))) / (h * h * h);
+        sum += w * *center;
+        weights += w;
+    }
+    if (!(weights > 0)) return std::nullopt;
+    return Vec3(sum / weights);
+}
+
 std::optional<Vec3> volume_target(const OpContext& ctx, const VertexStar& star) {
+    if (std::optional<Vec3> odt = odt_point(ctx, star)) return odt;
     return balanced_neighbour_point(ctx, star, [](const VertexStar::Neighbor&) { return true; }, 1);
 }
 
@@ -153,6 +189,12 @@ bool move_within(OpContext& ctx, const VertexStar& star, const Vec3& target, std
     // corners that never move: the bound held their moves and cost quality
     // next to creases, t16 graded l_V = 8 l_B 29.6 -> 20.9 degrees)
     const bool sharp = deviation && ctx.kind(star.v) == VertexKind::Surface && sharp_fan(ctx.mesh, star);
+    // Without a bound (MoveAcceptance::Improving: sliver removal) a move must
+    // raise the ball's minimum by the flips' gain: with any rise accepted, a
+    // tet that no operation fixes was moved by a hair in every round, each
+    // move making its neighbours dirty again (ircad_tets_labled at 2x: 53
+    // rounds, 4979 moves, 2.1 of its 2.7 s).
+    const double gain = bound ? 0.0 : ctx.quality.flip_gain;
     std::optional<double> old_quality;  // computed only when the bound does not decide
     double lambda = 1.0;
     for (int attempt = 0; attempt < 3; ++attempt, lambda *= 0.5) {
@@ -162,7 +204,7 @@ bool move_within(OpContext& ctx, const VertexStar& star, const Vec3& target, std
         if (q < 0) continue;
         const bool acceptable = bound && q >= *bound;
         if (!acceptable && !old_quality) old_quality = ball_quality(ctx.mesh, star, x);
-        if (acceptable || q > *old_quality) {
+        if (acceptable || q > *old_quality + gain) {
             ctx.mesh.set_position(star.v, p);
             return true;
         }

@@ -22,7 +22,8 @@ namespace mavr::ops {
 
 enum class SmoothResult { Moved, Frozen, NotEditable, NoTarget, Rejected };
 
-/// When a move is accepted: only if it raises the ball's minimum quality, or
+/// When a move is accepted: only if it raises the ball's minimum quality (by
+/// QualityBounds::flip_gain), or
 /// also when it keeps it acceptable (QualityBounds::acceptable).
 enum class MoveAcceptance { Improving, Acceptable };
 

@@ -700,6 +700,50 @@ TEST(Smooth, MoveBoundHoldsOnlyWhereTheBoundaryIsSharp) {
     }
 }
 
+TEST(TetShape, CircumcenterIsEquidistantFromTheCornersAndUndefinedForFlatTets) {
+    const Vec3 a(0.1, -0.2, 0.3), b(1.7, 0.1, -0.4), c(0.3, 1.9, 0.2), d(-0.2, 0.4, 1.3);
+    const std::optional<Vec3> o = circumcenter(a, b, c, d);
+    ASSERT_TRUE(o.has_value());
+    const double r = (*o - a).norm();
+    for (const Vec3& p : {b, c, d}) EXPECT_NEAR((*o - p).norm(), r, 1e-12 * r);
+    EXPECT_FALSE(circumcenter(Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(0.5, 0.5, 0)).has_value());  // coplanar
+}
+
+TEST(Smooth, VolumeVertexGoesBackTowardsTheCentreOfASymmetricBall) {
+    // The centre vertex of a regular grid, pushed off: the optimal Delaunay
+    // point of its ball (uniform field) lies nearer the centre, and every
+    // tet of the ball stays valid.
+    MeshData d = cube_grid(2, [](int, int, int) { return 1; });
+    const std::uint32_t centre = 1 + 3 * (1 + 3 * 1);
+    d.points[centre] += Vec3(0.25, -0.1, 0.15);
+    Fixture f(d);
+    const VertexId v(centre);
+    const double before = (f.mesh.position(v) - Vec3(1, 1, 1)).norm();
+    VertexStar star;
+    ASSERT_EQ(ops::smooth_vertex(f.ctx, v, star), ops::SmoothResult::Moved);
+    EXPECT_LT((f.mesh.position(v) - Vec3(1, 1, 1)).norm(), 0.5 * before);
+    f.expect_valid_and_same_topology();
+}
+
+TEST(Smooth, ImprovingMoveMustRaiseTheBallsMinimumByTheFlipGain) {
+    // The same direction of improvement: a hair of it is refused (sliver
+    // removal would otherwise move a stuck vertex a little in every round),
+    // the whole of it is taken.
+    MeshData d = cube_grid(2, [](int, int, int) { return 1; });
+    const std::uint32_t centre = 1 + 3 * (1 + 3 * 1);
+    d.points[centre] += Vec3(0.3, 0.2, -0.2);
+    Fixture f(d);
+    const VertexId v(centre);
+    const Vec3 start = f.mesh.position(v);
+    VertexStar star;
+    build_star(f.mesh, v, star);
+    EXPECT_FALSE(ops::try_move(f.ctx, star, start + 1e-7 * (Vec3(1, 1, 1) - start), ops::MoveAcceptance::Improving));
+    EXPECT_EQ(f.mesh.position(v), start);
+    EXPECT_TRUE(ops::try_move(f.ctx, star, Vec3(1, 1, 1), ops::MoveAcceptance::Improving));
+    EXPECT_EQ(f.mesh.position(v), Vec3(1, 1, 1));
+    f.expect_valid_and_same_topology();
+}
+
 TEST(Smooth, VolumeVertexFollowsTheSizingField) {
     // On a regular grid the Laplacian keeps the centre vertex where it is;
     // with a target growing along x the vertex moves towards the fine side.
