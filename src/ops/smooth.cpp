@@ -301,9 +301,14 @@ bool optimize_vertex(OpContext& ctx, const VertexStar& star) {
     }
     if (!(direction.norm() > 1e-12)) return false;
     direction.normalize();
+    // Held near its facets where the boundary is sharp, as the smoothing's
+    // moves are (DeviationBounds::move): without, sliver removal's gradient
+    // moves took the tip of one of octopus-low's tentacles 0.8 targets in.
+    const bool sharp = ctx.deviation.move && kind == VertexKind::Surface && sharp_fan(mesh, star);
     for (double step : {0.2, 0.1, 0.05, 0.02}) {
         Vec3 target = x + step * mean_edge * direction;
         if (kind == VertexKind::Surface) target = project_on_interface(ctx, star, target);
+        if (sharp && !near_moved_fan(mesh, star, target, VertexId{}, x, *ctx.deviation.move * ctx.target(target))) continue;
         const double q = ball_quality(mesh, star, target);
         if (q > worst + ctx.quality.flip_gain) {
             mesh.set_position(v, target);

@@ -57,7 +57,9 @@ bool try_move(OpContext& ctx, const VertexStar& star, const Vec3& target, MoveAc
 /// Ollivier-Gooch's non-smooth optimisation, 1997), tangentially and back
 /// onto the interface for a surface vertex, the step searched from a fifth of
 /// the ball's mean edge down. Only a strict improvement of the ball's minimum
-/// is kept. Returns whether the vertex moved (the star stays valid when not).
+/// is kept; where the boundary is sharp a surface vertex stays within
+/// DeviationBounds::move of its facets, as under try_move. Returns whether the
+/// vertex moved (the star stays valid when not).
 bool optimize_vertex(OpContext& ctx, const VertexStar& star);
 
 }  // namespace mavr::ops

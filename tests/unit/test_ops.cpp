@@ -812,6 +812,34 @@ TEST(Smooth, OptimizeRaisesTheWorstTetOfTheBallAndKeepsSurfacesOnTheirPlane) {
     f.expect_valid_and_same_topology();
 }
 
+TEST(Smooth, OptimizeHoldsASharpTipNearItsFacets) {
+    // The tip of a bump, 0.5 off an interface model that is the plane (its
+    // moves are projected there): with DeviationBounds::move (0.1 targets =
+    // 0.16) its old position stays that near its new facets; without, the
+    // gradient step lands on the plane.
+    const MlsModel plane = offset_plane(0.0);
+    MeshData d = bumped_interface(0.5);
+    const Vec3 x(2.5, 2.17, 2.09);  // off-centre: the tangential gradient is not zero
+    d.points[2 + 5 * (2 + 5 * 2)] = x;
+    for (const bool bounded : {true, false}) {
+        Fixture f(d, 1.6);
+        f.ctx.mls = &plane;
+        if (!bounded) f.ctx.deviation.move = std::nullopt;
+        const VertexId tip = vertex_at(f.mesh, x);
+        VertexStar star;
+        build_star(f.mesh, tip, star);
+        const bool moved = ops::optimize_vertex(f.ctx, star);
+        if (bounded) {
+            build_star(f.mesh, tip, star);
+            EXPECT_TRUE(ops::near_moved_fan(f.mesh, star, f.mesh.position(tip), VertexId{}, x, 0.16 + 1e-9));
+        } else {
+            EXPECT_TRUE(moved);
+            EXPECT_GT((f.mesh.position(tip) - x).norm(), 0.16);
+        }
+        f.expect_valid_and_same_topology();
+    }
+}
+
 TEST(Smooth, OptimizeLeavesCornersAlone) {
     // eight materials meeting at the centre of a 2x2x2 grid: a 0-junction
     Fixture f(cube_grid(2, [](int i, int j, int k) { return 1 + i + 2 * j + 4 * k; }));
