@@ -5,7 +5,9 @@
 //     meet the similarity or inclusion condition (same 2-junction), half the
 //     positions that would give each of those edges its target length, moved
 //     in the tangent plane, then MLS projection on that 2-junction's model;
-//   volume vertices: the same over all neighbours, without the plane.
+//   volume vertices: the optimal Delaunay triangulation point of their ball
+//     (Chen and Xu 2004; Alliez et al. 2005): its tets' circumcentres weighted
+//     by volume and by the sizing field's density 1/h^3 (smooth.cpp says why).
 // Each move is checked: no tet may invert (exact), and the local minimum
 // quality may drop only while it stays acceptable; otherwise the step is
 // halved (twice) before the vertex is left where it is. In a session step, a
