@@ -177,6 +177,22 @@ std::optional<Vec3> volume_target(const OpContext& ctx, const VertexStar& star) 
     return balanced_neighbour_point(ctx, star, [](const VertexStar::Neighbor&) { return true; }, 1);
 }
 
+// The move bound (in local targets) that holds star.v near its facets, when
+// one does: `deviation` set, a surface vertex, a sharp boundary around it
+// (feature vertices slide along their input curve, whose sharp turns are
+// corners that never move: the bound held their moves and cost quality next
+// to creases, t16 graded l_V = 8 l_B 29.6 -> 20.9 degrees).
+std::optional<double> sharp_hold(const OpContext& ctx, const VertexStar& star, std::optional<double> deviation) {
+    if (!deviation || ctx.kind(star.v) != VertexKind::Surface || !sharp_fan(ctx.mesh, star)) return std::nullopt;
+    return deviation;
+}
+
+// Whether star.v, moved from x to p, may go there under `hold` (sharp_hold):
+// x stays that near its facets at p.
+bool within_hold(const OpContext& ctx, const VertexStar& star, const Vec3& x, const Vec3& p, std::optional<double> hold) {
+    return !hold || near_moved_fan(ctx.mesh, star, p, VertexId{}, x, *hold * ctx.target(p));
+}
+
 // The checked move with its back-off: accepted when the ball's minimum
 // quality ends at least at `bound` (none: never) or above where it was, and
 // with a `deviation` (in local targets), where the boundary around the vertex
@@ -185,10 +201,7 @@ std::optional<Vec3> volume_target(const OpContext& ctx, const VertexStar& star) 
 bool move_within(OpContext& ctx, const VertexStar& star, const Vec3& target, std::optional<double> bound,
                  std::optional<double> deviation = std::nullopt) {
     const Vec3 x = ctx.mesh.position(star.v);
-    // (feature vertices slide along their input curve, whose sharp turns are
-    // corners that never move: the bound held their moves and cost quality
-    // next to creases, t16 graded l_V = 8 l_B 29.6 -> 20.9 degrees)
-    const bool sharp = deviation && ctx.kind(star.v) == VertexKind::Surface && sharp_fan(ctx.mesh, star);
+    const std::optional<double> hold = sharp_hold(ctx, star, deviation);
     // Without a bound (MoveAcceptance::Improving: sliver removal) a move must
     // raise the ball's minimum by the flips' gain: with any rise accepted, a
     // tet that no operation fixes was moved by a hair in every round, each
@@ -199,7 +212,7 @@ bool move_within(OpContext& ctx, const VertexStar& star, const Vec3& target, std
     double lambda = 1.0;
     for (int attempt = 0; attempt < 3; ++attempt, lambda *= 0.5) {
         const Vec3 p = x + lambda * (target - x);
-        if (sharp && !near_moved_fan(ctx.mesh, star, p, VertexId{}, x, *deviation * ctx.target(p))) continue;
+        if (!within_hold(ctx, star, x, p, hold)) continue;
         const double q = ball_quality(ctx.mesh, star, p);
         if (q < 0) continue;
         const bool acceptable = bound && q >= *bound;
@@ -304,11 +317,11 @@ bool optimize_vertex(OpContext& ctx, const VertexStar& star) {
     // Held near its facets where the boundary is sharp, as the smoothing's
     // moves are (DeviationBounds::move): without, sliver removal's gradient
     // moves took the tip of one of octopus-low's tentacles 0.8 targets in.
-    const bool sharp = ctx.deviation.move && kind == VertexKind::Surface && sharp_fan(mesh, star);
+    const std::optional<double> hold = sharp_hold(ctx, star, ctx.deviation.move);
     for (double step : {0.2, 0.1, 0.05, 0.02}) {
         Vec3 target = x + step * mean_edge * direction;
         if (kind == VertexKind::Surface) target = project_on_interface(ctx, star, target);
-        if (sharp && !near_moved_fan(mesh, star, target, VertexId{}, x, *ctx.deviation.move * ctx.target(target))) continue;
+        if (!within_hold(ctx, star, x, target, hold)) continue;
         const double q = ball_quality(mesh, star, target);
         if (q > worst + ctx.quality.flip_gain) {
             mesh.set_position(v, target);
