@@ -1,14 +1,15 @@
 // TetMesh: the compact, index-based labeled tetrahedral mesh that every
 // remeshing operation works on.
 //
-// Layout (per tet 36 bytes, per vertex 28 bytes, plus 4 bytes per tet of
-// query scratch, see README):
+// Layout (per tet 40 bytes in one record, so that a walk over neighbouring
+// tets reads one record per tet; per vertex 28 bytes; see README):
 //   vertices(t)   4 x uint32   the tet's vertices, positively oriented
 //   adjacency(t)  4 x uint32   (neighbour << 2 | face in neighbour) across the
 //                              face opposite vertex i ("opposite-vertex" rule)
 //   label(t)      int32        material (> 0); 0 or < -1 = imaginary (see types.hpp), -1 = dummy
 //   position(v)   3 x double
 //   incident(v)   uint32       one tet containing v
+//   (and per tet a uint32 visit stamp, the scratch of the ball searches)
 //
 // The complex is closed (Faraj et al. 2016, section 3.2.1): every boundary
 // facet of the input is capped by a dummy tet joining it to one dummy vertex,
@@ -87,9 +88,9 @@ public:
 
     // ---- sizes -------------------------------------------------------------
     std::size_t vertex_capacity() const { return positions_.size(); }
-    std::size_t tet_capacity() const { return tet_vertices_.size(); }
+    std::size_t tet_capacity() const { return tets_.size(); }
     std::size_t num_vertices() const { return positions_.size() - free_vertices_.size(); }
-    std::size_t num_tets() const { return tet_vertices_.size() - free_tets_.size(); }
+    std::size_t num_tets() const { return tets_.size() - free_tets_.size(); }
     /// Bytes held by the mesh arrays (not counting free-list slack).
     std::size_t memory_bytes() const;
 
@@ -97,27 +98,27 @@ public:
     VertexId dummy_vertex() const { return dummy_; }
     bool is_dummy(VertexId v) const { return v == dummy_; }
     bool is_alive(VertexId v) const { return incident_[v.index()].valid(); }
-    bool is_alive(TetId t) const { return tet_vertices_[t.index()][0].valid(); }
-    bool is_dummy(TetId t) const { return is_dummy_label(labels_[t.index()]); }
+    bool is_alive(TetId t) const { return tets_[t.index()].vertices[0].valid(); }
+    bool is_dummy(TetId t) const { return is_dummy_label(tets_[t.index()].label); }
 
     const Vec3& position(VertexId v) const { return positions_[v.index()]; }
     void set_position(VertexId v, const Vec3& p) { positions_[v.index()] = p; }
     TetId incident_tet(VertexId v) const { return incident_[v.index()]; }
     void set_incident_tet(VertexId v, TetId t) { incident_[v.index()] = t; }
 
-    const std::array<VertexId, 4>& vertices(TetId t) const { return tet_vertices_[t.index()]; }
-    VertexId vertex(TetId t, int i) const { return tet_vertices_[t.index()][i]; }
+    const std::array<VertexId, 4>& vertices(TetId t) const { return tets_[t.index()].vertices; }
+    VertexId vertex(TetId t, int i) const { return tets_[t.index()].vertices[i]; }
     /// Local index (0..3) of v in t, or -1.
     int local_index(TetId t, VertexId v) const;
     bool contains(TetId t, VertexId v) const { return local_index(t, v) >= 0; }
 
-    Label label(TetId t) const { return labels_[t.index()]; }
-    void set_label(TetId t, Label l) { labels_[t.index()] = l; }
+    Label label(TetId t) const { return tets_[t.index()].label; }
+    void set_label(TetId t, Label l) { tets_[t.index()].label = l; }
 
     /// The tet across the face opposite vertex i of t.
-    TetId neighbor(TetId t, int i) const { return TetId(adjacency_[t.index()][i] >> 2); }
+    TetId neighbor(TetId t, int i) const { return TetId(tets_[t.index()].adjacency[i] >> 2); }
     /// The local index, in neighbor(t, i), of the face shared with t.
-    int mirror_face(TetId t, int i) const { return static_cast<int>(adjacency_[t.index()][i] & 3u); }
+    int mirror_face(TetId t, int i) const { return static_cast<int>(tets_[t.index()].adjacency[i] & 3u); }
     /// Glues face i of t to face j of u (both directions).
     void glue(TetId t, int i, TetId u, int j);
 
@@ -132,7 +133,7 @@ public:
     void remove_tet(TetId t);
     void remove_vertex(VertexId v);
     /// Replaces vertex i of t (keeps adjacency).
-    void set_vertex(TetId t, int i, VertexId v) { tet_vertices_[t.index()][i] = v; }
+    void set_vertex(TetId t, int i, VertexId v) { tets_[t.index()].vertices[i] = v; }
     /// Drops deleted elements, renumbering vertices and tets (order kept).
     void compact();
     /// Drops deleted elements and renumbers the rest in space-filling-curve
@@ -206,17 +207,21 @@ private:
 
     std::vector<Vec3> positions_;
     std::vector<TetId> incident_;
-    std::vector<std::array<VertexId, 4>> tet_vertices_;
-    std::vector<std::array<std::uint32_t, 4>> adjacency_;
-    std::vector<Label> labels_;
+    /// Everything a tet holds, together: the ball and shell walks, the
+    /// stars and the label tests read a tet's vertices, neighbours, label and
+    /// visit stamp at once (in separate arrays, four cache misses per tet).
+    struct TetRecord {
+        std::array<VertexId, 4> vertices;
+        std::array<std::uint32_t, 4> adjacency;
+        Label label = 0;
+        mutable std::uint32_t stamp = 0;  ///< scratch of the ball searches (queries are not thread-safe)
+    };
+    std::vector<TetRecord> tets_;
     std::vector<VertexId> free_vertices_;
     std::vector<TetId> free_tets_;
     VertexId dummy_;
 
-    // Scratch of the ball search (visit stamps per tet); queries are not
-    // thread-safe.
-    mutable std::vector<std::uint32_t> stamps_;
-    mutable std::uint32_t stamp_ = 0;
+    mutable std::uint32_t stamp_ = 0;  ///< the last visit stamp handed out
     mutable std::vector<TetId> query_scratch_;  ///< the ball/shell of the queries that do not return it
 };
 

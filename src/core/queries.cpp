@@ -40,9 +40,8 @@ void sort_unique(std::vector<Label>& v) {
 }  // namespace
 
 std::uint32_t TetMesh::next_stamp() const {
-    if (stamps_.size() < tet_capacity()) stamps_.resize(tet_capacity(), 0);
     if (++stamp_ == 0) {  // wrapped around: reset all marks
-        std::fill(stamps_.begin(), stamps_.end(), 0);
+        for (const TetRecord& r : tets_) r.stamp = 0;
         stamp_ = 1;
     }
     return stamp_;
@@ -74,15 +73,16 @@ void TetMesh::vertex_ball(VertexId v, std::vector<TetId>& ball) const {
     const TetId first = incident_tet(v);
     if (!first.valid()) return;
     const std::uint32_t stamp = next_stamp();
-    stamps_[first.index()] = stamp;
+    tets_[first.index()].stamp = stamp;
     ball.push_back(first);
     for (std::size_t k = 0; k < ball.size(); ++k) {
         const TetId t = ball[k];
         for (int i = 0; i < 4; ++i) {
             if (vertex(t, i) == v) continue;  // that face does not contain v
             const TetId u = neighbor(t, i);
-            if (stamps_[u.index()] == stamp) continue;
-            stamps_[u.index()] = stamp;
+            const TetRecord& r = tets_[u.index()];
+            if (r.stamp == stamp) continue;
+            r.stamp = stamp;
             ball.push_back(u);
         }
     }
@@ -95,7 +95,7 @@ TetId TetMesh::find_edge(VertexId a, VertexId b) const {
     const TetId first = incident_tet(a);
     if (!first.valid()) return TetId{};
     const std::uint32_t stamp = next_stamp();
-    stamps_[first.index()] = stamp;
+    tets_[first.index()].stamp = stamp;
     queue.push_back(first);
     for (std::size_t k = 0; k < queue.size(); ++k) {
         const TetId t = queue[k];
@@ -103,8 +103,9 @@ TetId TetMesh::find_edge(VertexId a, VertexId b) const {
         for (int i = 0; i < 4; ++i) {
             if (vertex(t, i) == a) continue;
             const TetId u = neighbor(t, i);
-            if (stamps_[u.index()] == stamp) continue;
-            stamps_[u.index()] = stamp;
+            const TetRecord& r = tets_[u.index()];
+            if (r.stamp == stamp) continue;
+            r.stamp = stamp;
             queue.push_back(u);
         }
     }

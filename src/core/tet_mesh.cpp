@@ -100,16 +100,17 @@ TetMesh TetMesh::from_mesh_data(const MeshData& data, const TetMeshBuildOptions&
     mesh.positions_.push_back(Vec3::Constant(std::numeric_limits<double>::quiet_NaN()));
     mesh.dummy_ = VertexId(nv);
     mesh.incident_.assign(nv + 1, TetId{});
-    mesh.tet_vertices_.resize(nt);
-    mesh.labels_ = data.tet_labels;
-    mesh.adjacency_.assign(nt, {kUnglued, kUnglued, kUnglued, kUnglued});
+    mesh.tets_.resize(nt);
 
     for (std::size_t t = 0; t < nt; ++t) {
-        auto& tv = mesh.tet_vertices_[t];
+        TetRecord& r = mesh.tets_[t];
+        r.label = data.tet_labels[t];
+        r.adjacency = {kUnglued, kUnglued, kUnglued, kUnglued};
+        auto& tv = r.vertices;
         for (int i = 0; i < 4; ++i) tv[i] = VertexId(data.tets[t][i]);
-        if (mesh.labels_[t] < 0)
+        if (r.label < 0)
             throw Error(fmt::format("mesh: tetrahedron {} has negative label {} (reserved for dummy tets)",
-                                    t + 1, mesh.labels_[t]));
+                                    t + 1, r.label));
         if (options.reorient_inverted) {
             const auto& P = mesh.positions_;
             if (orient3d(P[tv[0].index()], P[tv[1].index()], P[tv[2].index()], P[tv[3].index()]) < 0)
@@ -120,22 +121,22 @@ TetMesh TetMesh::from_mesh_data(const MeshData& data, const TetMeshBuildOptions&
 
     // Vertex stars in compressed form.
     std::vector<std::uint32_t> offset(nv + 1, 0);
-    for (const auto& tv : mesh.tet_vertices_)
-        for (VertexId v : tv) ++offset[v.index() + 1];
+    for (const TetRecord& r : mesh.tets_)
+        for (VertexId v : r.vertices) ++offset[v.index() + 1];
     std::partial_sum(offset.begin(), offset.end(), offset.begin());
     std::vector<std::uint32_t> star(offset.back());
     {
         std::vector<std::uint32_t> fill(offset.begin(), offset.end() - 1);
         for (std::size_t t = 0; t < nt; ++t)
-            for (VertexId v : mesh.tet_vertices_[t]) star[fill[v.index()]++] = static_cast<std::uint32_t>(t);
+            for (VertexId v : mesh.tets_[t].vertices) star[fill[v.index()]++] = static_cast<std::uint32_t>(t);
     }
 
     // Glue faces: the other tet sharing a face is in the star of its first vertex.
     std::vector<std::pair<TetId, int>> boundary;
     for (std::size_t t = 0; t < nt; ++t) {
-        const auto& tv = mesh.tet_vertices_[t];
+        const auto& tv = mesh.tets_[t].vertices;
         for (int i = 0; i < 4; ++i) {
-            if (mesh.adjacency_[t][i] != kUnglued) continue;
+            if (mesh.tets_[t].adjacency[i] != kUnglued) continue;
             const VertexId a = tv[kTetFace[i][0]], b = tv[kTetFace[i][1]], c = tv[kTetFace[i][2]];
             TetId match;
             int match_face = -1;
@@ -157,7 +158,7 @@ TetMesh TetMesh::from_mesh_data(const MeshData& data, const TetMeshBuildOptions&
                 boundary.emplace_back(TetId(t), i);
                 continue;
             }
-            if (mesh.adjacency_[match.index()][match_face] != kUnglued)
+            if (mesh.tets_[match.index()].adjacency[match_face] != kUnglued)
                 throw Error(fmt::format("mesh: face ({}, {}, {}) is shared by more than two tetrahedra",
                                         a.value + 1, b.value + 1, c.value + 1));
             mesh.glue(TetId(t), i, match, match_face);
@@ -171,9 +172,9 @@ TetMesh TetMesh::from_mesh_data(const MeshData& data, const TetMeshBuildOptions&
     // combinatorially positive and its face 3 is the facet.
     std::vector<TetId> facet_tet;  // dummy tet -> the material tet it caps
     std::vector<DummyFace> dummy_faces;
-    mesh.tet_vertices_.reserve(nt + boundary.size());
+    mesh.tets_.reserve(nt + boundary.size());
     for (auto [t, i] : boundary) {
-        const auto& tv = mesh.tet_vertices_[t.index()];
+        const auto tv = mesh.tets_[t.index()].vertices;  // (a copy: add_tet may reallocate)
         const std::array<VertexId, 4> dv{tv[kTetFace[i][0]], tv[kTetFace[i][1]], tv[kTetFace[i][2]], mesh.dummy_};
         const TetId d = mesh.add_tet(dv, kDummyLabel);
         mesh.glue(d, 3, t, i);
@@ -241,21 +242,20 @@ MeshData TetMesh::to_mesh_data(const ExportOptions& options) const {
 
 std::size_t TetMesh::memory_bytes() const {
     return positions_.capacity() * sizeof(Vec3) + incident_.capacity() * sizeof(TetId) +
-           tet_vertices_.capacity() * sizeof(tet_vertices_[0]) + adjacency_.capacity() * sizeof(adjacency_[0]) +
-           labels_.capacity() * sizeof(Label) + stamps_.capacity() * sizeof(std::uint32_t) +
+           tets_.capacity() * sizeof(TetRecord) +
            (free_vertices_.capacity() + free_tets_.capacity()) * sizeof(std::uint32_t);
 }
 
 int TetMesh::local_index(TetId t, VertexId v) const {
-    const auto& tv = tet_vertices_[t.index()];
+    const auto& tv = tets_[t.index()].vertices;
     for (int i = 0; i < 4; ++i)
         if (tv[i] == v) return i;
     return -1;
 }
 
 void TetMesh::glue(TetId t, int i, TetId u, int j) {
-    adjacency_[t.index()][i] = pack(u, j);
-    adjacency_[u.index()][j] = pack(t, i);
+    tets_[t.index()].adjacency[i] = pack(u, j);
+    tets_[u.index()].adjacency[j] = pack(t, i);
 }
 
 std::array<Vec3, 4> TetMesh::corners(TetId t) const {
@@ -280,21 +280,20 @@ TetId TetMesh::add_tet(const std::array<VertexId, 4>& v, Label label) {
     if (!free_tets_.empty()) {
         t = free_tets_.back();
         free_tets_.pop_back();
-        tet_vertices_[t.index()] = v;
-        labels_[t.index()] = label;
-        adjacency_[t.index()] = {kUnglued, kUnglued, kUnglued, kUnglued};
+        TetRecord& r = tets_[t.index()];
+        r.vertices = v;
+        r.label = label;
+        r.adjacency = {kUnglued, kUnglued, kUnglued, kUnglued};
     } else {
-        t = TetId(tet_vertices_.size());
-        tet_vertices_.push_back(v);
-        labels_.push_back(label);
-        adjacency_.push_back({kUnglued, kUnglued, kUnglued, kUnglued});
+        t = TetId(tets_.size());
+        tets_.push_back({.vertices = v, .adjacency = {kUnglued, kUnglued, kUnglued, kUnglued}, .label = label});
     }
     for (VertexId x : v) incident_[x.index()] = t;
     return t;
 }
 
 void TetMesh::remove_tet(TetId t) {
-    tet_vertices_[t.index()][0] = VertexId{};
+    tets_[t.index()].vertices[0] = VertexId{};
     free_tets_.push_back(t);
 }
 
@@ -387,20 +386,16 @@ void TetMesh::apply_renumbering(const std::vector<std::uint32_t>& vmap, const st
     };
     renumbered(positions_, nv, vmap, [](const Vec3& p) { return p; });
     renumbered(incident_, nv, vmap, [&](TetId t) { return TetId(tmap[t.index()]); });
-    renumbered(tet_vertices_, nt, tmap, [&](std::array<VertexId, 4> tv) {
-        for (auto& v : tv) v = VertexId(vmap[v.index()]);
-        return tv;
+    renumbered(tets_, nt, tmap, [&](TetRecord r) {
+        for (auto& v : r.vertices) v = VertexId(vmap[v.index()]);
+        for (auto& a : r.adjacency) a = (tmap[a >> 2] << 2) | (a & 3u);
+        r.stamp = 0;
+        return r;
     });
-    renumbered(adjacency_, nt, tmap, [&](std::array<std::uint32_t, 4> adj) {
-        for (auto& a : adj) a = (tmap[a >> 2] << 2) | (a & 3u);
-        return adj;
-    });
-    renumbered(labels_, nt, tmap, [](Label l) { return l; });
     dummy_ = dummy_.valid() && vmap[dummy_.index()] != kUnglued ? VertexId(vmap[dummy_.index()]) : VertexId{};
     free_vertices_.clear();
     free_tets_.clear();
-    stamps_.clear();
-    stamps_.shrink_to_fit();
+    stamp_ = 0;
 }
 
 std::string ValidationReport::summary() const {

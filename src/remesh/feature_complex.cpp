@@ -36,8 +36,9 @@ void complete_star(const TetMesh& mesh, VertexStar& star, const EdgeTags* tags) 
         std::fill(star.mark_.begin(), star.mark_.end(), 0);
         star.stamp_ = 1;
     }
+    const bool one_label = star.labels.size() == 1;  // a volume vertex: every S(vw) is S(v)
     for (TetId t : star.ball) {
-        const std::uint32_t bit = star.mask_of(mesh.label(t));
+        const std::uint32_t bit = one_label ? 1u : star.mask_of(mesh.label(t));
         for (VertexId w : mesh.vertices(t)) {
             if (w == v) continue;
             if (star.mark_[w.index()] == star.stamp_) {
@@ -51,8 +52,10 @@ void complete_star(const TetMesh& mesh, VertexStar& star, const EdgeTags* tags) 
     }
 
     // Boundary facets through v: faces of the ball containing v whose two
-    // tets differ in label, each counted from its lower-index tet.
+    // tets differ in label, each counted from its lower-index tet. Both tets
+    // of such a face contain v, so with one label in S(v) there is none.
     for (TetId t : star.ball) {
+        if (one_label) break;
         const int iv = mesh.local_index(t, v);
         for (int i = 0; i < 4; ++i) {
             if (i == iv) continue;
