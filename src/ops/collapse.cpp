@@ -343,13 +343,24 @@ CollapseFailure collapse_edge(OpContext& ctx, VertexId a, VertexId b, const Coll
     VertexStar* pb = &ctx.scratch[1];
     pa->v = a;
     pb->v = b;
-    mesh.vertex_ball(a, pa->ball);
-    const auto start = std::find_if(pa->ball.begin(), pa->ball.end(), [&](TetId t) { return mesh.contains(t, b); });
-    if (start == pa->ball.end()) return CollapseFailure::NotAnEdge;
-    mesh.vertex_ball(b, pb->ball);
+    // Test 2's precheck reads the balls of the vertices that may move: with
+    // different kinds only the higher-dimensional one's, walked first; the
+    // other is walked once the precheck passes (about half of the refusals
+    // are such pairs, e.g. a surface vertex next to a feature curve).
     const double limit = test2_limit(da, db);
-    if (options.check_edge_length && !length_test_may_pass(ctx, pa->ball, da, pb->ball, db, a, b, limit))
-        return CollapseFailure::EdgeTooLong;
+    auto length_refuses = [&] {
+        return options.check_edge_length && !length_test_may_pass(ctx, pa->ball, da, pb->ball, db, a, b, limit);
+    };
+    VertexStar* mover = db > da ? pb : pa;
+    VertexStar* other = mover == pa ? pb : pa;
+    mesh.vertex_ball(mover->v, mover->ball);
+    if (std::none_of(mover->ball.begin(), mover->ball.end(), [&](TetId t) { return mesh.contains(t, other->v); }))
+        return CollapseFailure::NotAnEdge;
+    other->ball.clear();
+    if (da != db && length_refuses()) return CollapseFailure::EdgeTooLong;
+    mesh.vertex_ball(other->v, other->ball);
+    if (da == db && length_refuses()) return CollapseFailure::EdgeTooLong;
+    const auto start = std::find_if(pa->ball.begin(), pa->ball.end(), [&](TetId t) { return mesh.contains(t, b); });
     complete_star(mesh, *pa, ctx.tags);
     complete_star(mesh, *pb, ctx.tags);
     CollapseKind kind = collapse_kind(mesh, *pa, ctx.kind(a), *pb, ctx.kind(b));

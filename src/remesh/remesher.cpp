@@ -162,6 +162,31 @@ std::size_t collapse_short_edges(ops::OpContext& ctx, std::map<std::string, std:
 }
 
 // ---- flip ------------------------------------------------------------------
+/// The edges of boundary facets whose two ends are surface vertices, once
+/// each, in increasing (a, b) order: the only edges a valence flip may take
+/// (every other one has no interface through it, or a feature vertex at an
+/// end). A flip only ever turns such an edge into a new one, so the list
+/// taken before the pass holds every edge of the mesh it may flip. From the
+/// boundary facets instead of all the mesh's edges: t16 0.5x, the edge
+/// listing took 2.6% of the run.
+std::vector<std::array<VertexId, 2>> surface_interface_edges(const ops::OpContext& ctx) {
+    const TetMesh& mesh = ctx.mesh;
+    std::vector<std::array<VertexId, 2>> edges;
+    mesh.for_each_face([&](TetId t, int i) {
+        if (mesh.label(t) == mesh.label(mesh.neighbor(t, i))) return;
+        const auto& f = kTetFace[i];
+        for (int k = 0; k < 3; ++k) {
+            VertexId a = mesh.vertex(t, f[k]), b = mesh.vertex(t, f[(k + 1) % 3]);
+            if (ctx.kind(a) != VertexKind::Surface || ctx.kind(b) != VertexKind::Surface) continue;
+            if (b < a) std::swap(a, b);
+            edges.push_back({a, b});
+        }
+    });
+    std::sort(edges.begin(), edges.end());
+    edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+    return edges;
+}
+
 /// Flips around every tet whose quality is below `threshold` (sine of the
 /// minimum dihedral angle): edge removal of its edges, then 2-3 face flips.
 std::size_t flip_pass(ops::OpContext& ctx, double threshold, const RemeshOptions& options) {
@@ -169,13 +194,10 @@ std::size_t flip_pass(ops::OpContext& ctx, double threshold, const RemeshOptions
     std::size_t flips = 0;
     // Interface edges first: valence-improving flips (section 4.4).
     if (!options.protect_boundaries) {
-        std::vector<TetMesh::EdgeRef> edges;
-        mesh.collect_edges(edges);
         ops::SurfaceValences valences(mesh);
-        for (const auto& e : edges) {
-            if (ctx.kind(e.a) != VertexKind::Surface || ctx.kind(e.b) != VertexKind::Surface) continue;
-            const TetId t = mesh.find_edge(e.a, e.b);
-            if (t.valid() && ops::flip_boundary_edge(ctx, e.a, e.b, t, {.valences = &valences}) == ops::BoundaryFlipFailure::None) ++flips;
+        for (const auto& [a, b] : surface_interface_edges(ctx)) {
+            const TetId t = mesh.find_edge(a, b);
+            if (t.valid() && ops::flip_boundary_edge(ctx, a, b, t, {.valences = &valences}) == ops::BoundaryFlipFailure::None) ++flips;
         }
     }
     std::vector<TetId> bad;

@@ -462,6 +462,40 @@ TEST(Collapse, VerticesWithoutAnEdgeAreRefusedAndNothingChanges) {
     f.expect_valid_and_same_topology();
 }
 
+TEST(Collapse, InclusionIsDecidedTheSameFromEitherEnd) {
+    // A volume vertex next to the interface x = 2 may only move onto the
+    // surface vertex (inclusion). collapse_edge walks the mover's ball first
+    // and the other only once test 2's precheck passes: the answer must not
+    // depend on which end the caller names first, and a pair without an edge
+    // is still told apart from a refusal.
+    const auto two = [](int i, int, int) { return i < 2 ? 1 : 2; };
+    for (const bool volume_first : {true, false}) {
+        Fixture f(cube_grid(4, two), 0.3);  // every new edge too long
+        const VertexId v = vertex_at(f.mesh, Vec3(1, 2, 2)), s = vertex_at(f.mesh, Vec3(2, 2, 2));
+        ASSERT_EQ(f.ctx.kind(v), VertexKind::Volume);
+        ASSERT_EQ(f.ctx.kind(s), VertexKind::Surface);
+        EXPECT_EQ(volume_first ? ops::collapse_edge(f.ctx, v, s) : ops::collapse_edge(f.ctx, s, v),
+                  ops::CollapseFailure::EdgeTooLong);
+        const VertexId far = vertex_at(f.mesh, Vec3(2, 4, 4));
+        ASSERT_FALSE(f.mesh.find_edge(v, far).valid());
+        EXPECT_EQ(volume_first ? ops::collapse_edge(f.ctx, v, far) : ops::collapse_edge(f.ctx, far, v),
+                  ops::CollapseFailure::NotAnEdge);
+        f.expect_valid_and_same_topology();
+    }
+    for (const bool volume_first : {true, false}) {
+        Fixture f(cube_grid(4, two), 10.0);
+        const VertexId v = vertex_at(f.mesh, Vec3(1, 2, 2)), s = vertex_at(f.mesh, Vec3(2, 2, 2));
+        VertexId survivor;
+        ASSERT_EQ(volume_first ? ops::collapse_edge(f.ctx, v, s, {}, &survivor)
+                               : ops::collapse_edge(f.ctx, s, v, {}, &survivor),
+                  ops::CollapseFailure::None);
+        EXPECT_EQ(survivor, s);
+        EXPECT_EQ(f.mesh.position(s), Vec3(2, 2, 2));  // the surface vertex stays where it is
+        EXPECT_FALSE(f.mesh.is_alive(v));
+        f.expect_valid_and_same_topology();
+    }
+}
+
 TEST(Collapse, EveryAcceptedCollapseLeavesAValidMeshWithTheSameTopology) {
     // Collapses applied in place, one after the other, on a two-material grid
     // inside its dummy hull (shells on the outer boundary end at the dummy
