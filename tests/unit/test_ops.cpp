@@ -21,6 +21,7 @@
 #include <gtest/gtest.h>
 
 #include <map>
+#include <set>
 #include <random>
 
 using namespace mavr;
@@ -494,6 +495,48 @@ TEST(Collapse, InclusionIsDecidedTheSameFromEitherEnd) {
         EXPECT_FALSE(f.mesh.is_alive(v));
         f.expect_valid_and_same_topology();
     }
+}
+
+TEST(Collapse, SpatialRenumberingAfterCollapsesKeepsEveryTet) {
+    // Collapses leave holes in the tet array (their shells' slots); the
+    // renumbering then permutes the tet records in place along the cycles of
+    // its map, through those free slots. The same tets (as corner positions
+    // and label) must come out, valid, with the same topology.
+    Fixture f(cube_grid(4, [](int i, int j, int) { return i + j < 4 ? 1 : 2; }), 10.0);
+    std::size_t accepted = 0;
+    for (int round = 0; round < 3 && accepted < 12; ++round) {
+        std::vector<std::pair<VertexId, VertexId>> edges;
+        f.mesh.for_each_edge([&](TetId, VertexId a, VertexId b) { edges.emplace_back(a, b); });
+        for (auto [a, b] : edges)
+            if (accepted < 12 && f.mesh.is_alive(a) && f.mesh.is_alive(b) && !f.mesh.is_dummy(a) && !f.mesh.is_dummy(b) &&
+                ops::collapse_edge(f.ctx, a, b) == ops::CollapseFailure::None)
+                ++accepted;
+    }
+    ASSERT_GT(accepted, 0u);
+    ASSERT_LT(f.mesh.num_tets(), f.mesh.tet_capacity());  // holes in the tet array
+    using Corners = std::array<std::array<double, 3>, 4>;
+    auto tets = [](const TetMesh& m) {
+        std::multiset<std::pair<Corners, Label>> out;
+        m.for_each_tet([&](TetId t) {
+            if (m.is_dummy(t)) return;
+            Corners c;
+            for (int i = 0; i < 4; ++i) {
+                const Vec3& p = m.position(m.vertex(t, i));
+                c[i] = {p.x(), p.y(), p.z()};
+            }
+            std::sort(c.begin(), c.end());
+            out.insert({c, m.label(t)});
+        });
+        return out;
+    };
+    const auto before = tets(f.mesh);
+    const std::size_t count = f.mesh.num_tets();
+    f.mesh.renumber_spatially();
+    EXPECT_EQ(f.mesh.num_tets(), count);
+    EXPECT_EQ(f.mesh.tet_capacity(), count);
+    EXPECT_EQ(tets(f.mesh), before);
+    const auto report = f.mesh.validate();  // adjacency, incidence and orientation
+    EXPECT_TRUE(report.ok()) << report.summary();
 }
 
 TEST(Collapse, EveryAcceptedCollapseLeavesAValidMeshWithTheSameTopology) {
