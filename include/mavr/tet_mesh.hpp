@@ -22,6 +22,7 @@
 
 #include <mavr/ids.hpp>
 #include <mavr/mesh_data.hpp>
+#include <mavr/realloc_array.hpp>
 #include <mavr/types.hpp>
 
 #include <algorithm>
@@ -216,7 +217,7 @@ private:
         Label label = 0;
         mutable std::uint32_t stamp = 0;  ///< scratch of the ball searches (queries are not thread-safe)
     };
-    std::vector<TetRecord> tets_;
+    ReallocArray<TetRecord> tets_;  ///< (grown by realloc: no copy at each growth, see realloc_array.hpp)
     std::vector<VertexId> free_vertices_;
     std::vector<TetId> free_tets_;
     VertexId dummy_;

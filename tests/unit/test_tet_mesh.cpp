@@ -272,3 +272,37 @@ TEST(TetMesh, MemoryPerTetIsSmall) {
     // 36 bytes per tet + 28 per vertex plus scratch; generous bound for tiny meshes
     EXPECT_LT(m.memory_bytes(), m.tet_capacity() * 60 + m.vertex_capacity() * 40 + 256);
 }
+
+TEST(ReallocArray, GrowsCopiesMovesAndShrinksKeepingTheElements) {
+    struct Pod {
+        std::uint32_t a = 7;
+        double b = 0.5;
+    };
+    ReallocArray<Pod> x;
+    EXPECT_TRUE(x.empty());
+    for (std::uint32_t i = 0; i < 100000; ++i) x.push_back({i, 2.0 * i});  // many reallocations
+    ASSERT_EQ(x.size(), 100000u);
+    EXPECT_GE(x.capacity(), x.size());
+    bool same = true;
+    for (std::uint32_t i = 0; i < x.size(); ++i) same = same && x[i].a == i && x[i].b == 2.0 * i;
+    EXPECT_TRUE(same);
+    x.resize(100003);  // new elements value-initialised (default member initialisers)
+    EXPECT_EQ(x[100001].a, 7u);
+    EXPECT_EQ(x[100002].b, 0.5);
+    ReallocArray<Pod> copy = x;
+    x[5].a = 99;
+    EXPECT_EQ(copy[5].a, 5u);
+    ReallocArray<Pod> moved = std::move(x);
+    EXPECT_EQ(moved[5].a, 99u);
+    EXPECT_EQ(x.size(), 0u);
+    moved.resize(10);
+    moved.shrink_to_fit();
+    EXPECT_EQ(moved.capacity(), 10u);
+    EXPECT_EQ(moved[9].a, 9u);
+    copy = moved;
+    EXPECT_EQ(copy.size(), 10u);
+    std::size_t k = 0, same_as_moved = 0;
+    for (const Pod& p : copy) same_as_moved += p.a == moved[k++].a ? 1 : 0;
+    EXPECT_EQ(same_as_moved, 10u);
+    EXPECT_EQ(copy[5].a, 99u);  // copied after the change
+}
