@@ -61,8 +61,9 @@ public:
         size_ = n;
     }
     void push_back(const T& value) {
+        const T copy = value;  // (value may be an element: realloc may move it)
         if (size_ == capacity_) reallocate(capacity_ < 16 ? 16 : 2 * capacity_);
-        new (data_ + size_) T(value);
+        new (data_ + size_) T(copy);
         ++size_;
     }
     void clear() { size_ = 0; }

@@ -299,6 +299,10 @@ TEST(ReallocArray, GrowsCopiesMovesAndShrinksKeepingTheElements) {
     moved.shrink_to_fit();
     EXPECT_EQ(moved.capacity(), 10u);
     EXPECT_EQ(moved[9].a, 9u);
+    moved.push_back(moved[9]);  // an element of the array itself, at a reallocation
+    EXPECT_EQ(moved.size(), 11u);
+    EXPECT_EQ(moved[10].a, 9u);
+    moved.resize(10);
     copy = moved;
     EXPECT_EQ(copy.size(), 10u);
     std::size_t k = 0, same_as_moved = 0;
