@@ -375,8 +375,9 @@ std::vector<VertexId> TetMesh::renumber_spatially() {
 }
 
 void TetMesh::apply_renumbering(const std::vector<std::uint32_t>& vmap, const std::vector<std::uint32_t>& tmap) {
-    // One array at a time, each moved into a new one that replaces it: the
-    // peak is the mesh plus its largest array, not two meshes.
+    // The vertex arrays one at a time, each moved into a new one that
+    // replaces it; the tet records in place (below): the peak is the mesh
+    // plus its largest vertex array, not two meshes.
     const std::size_t nv = num_vertices(), nt = num_tets();
     auto renumbered = [](auto& array, std::size_t n, const std::vector<std::uint32_t>& map, auto&& value) {
         std::remove_reference_t<decltype(array)> out(n);
@@ -396,18 +397,16 @@ void TetMesh::apply_renumbering(const std::vector<std::uint32_t>& vmap, const st
         if (tmap[i] == kUnglued || picked[i]) continue;
         TetRecord carried = tets_[i];
         picked[i] = true;
-        for (std::size_t to = tmap[i];; ) {
-            if (tmap[to] == kUnglued || picked[to]) {
-                tets_[to] = carried;
-                break;
-            }
+        std::size_t to = tmap[i];
+        while (tmap[to] != kUnglued && !picked[to]) {
             std::swap(carried, tets_[to]);
             picked[to] = true;
             to = tmap[to];
         }
+        tets_[to] = carried;
     }
     tets_.resize(nt);
-    if (tets_.capacity() > 2 * nt) tets_.shrink_to_fit();  // (a copy of under half the capacity)
+    tets_.shrink_to_fit();  // (realloc: shrinks in place)
     for (TetRecord& r : tets_) {
         for (auto& v : r.vertices) v = VertexId(vmap[v.index()]);
         for (auto& a : r.adjacency) a = (tmap[a >> 2] << 2) | (a & 3u);

@@ -354,13 +354,13 @@ CollapseFailure collapse_edge(OpContext& ctx, VertexId a, VertexId b, const Coll
     VertexStar* mover = db > da ? pb : pa;
     VertexStar* other = mover == pa ? pb : pa;
     mesh.vertex_ball(mover->v, mover->ball);
-    if (std::none_of(mover->ball.begin(), mover->ball.end(), [&](TetId t) { return mesh.contains(t, other->v); }))
-        return CollapseFailure::NotAnEdge;
+    const auto shared = std::find_if(mover->ball.begin(), mover->ball.end(), [&](TetId t) { return mesh.contains(t, other->v); });
+    if (shared == mover->ball.end()) return CollapseFailure::NotAnEdge;
+    const TetId start = *shared;  // a tet of edge ab, where its shell starts
     other->ball.clear();
     if (da != db && length_refuses()) return CollapseFailure::EdgeTooLong;
     mesh.vertex_ball(other->v, other->ball);
     if (da == db && length_refuses()) return CollapseFailure::EdgeTooLong;
-    const auto start = std::find_if(pa->ball.begin(), pa->ball.end(), [&](TetId t) { return mesh.contains(t, b); });
     complete_star(mesh, *pa, ctx.tags);
     complete_star(mesh, *pb, ctx.tags);
     CollapseKind kind = collapse_kind(mesh, *pa, ctx.kind(a), *pb, ctx.kind(b));
@@ -377,7 +377,7 @@ CollapseFailure collapse_edge(OpContext& ctx, VertexId a, VertexId b, const Coll
     // (symmetric in a and b, so shared by every placement).
     std::vector<TetId> shell;
     std::vector<VertexId> ring;
-    mesh.edge_shell(a, b, *start, shell, &ring);
+    mesh.edge_shell(a, b, start, shell, &ring);
     if (!link_condition(mesh, sa, sb, ring)) return CollapseFailure::LinkCondition;
     if (ctx.kind(a) != VertexKind::Volume && !boundary_link_condition(sa, sb)) return CollapseFailure::BoundaryLink;
     if (ctx.kind(a) == VertexKind::Feature && !feature_link_condition(sa, sb)) return CollapseFailure::FeatureLink;

@@ -54,25 +54,25 @@ void complete_star(const TetMesh& mesh, VertexStar& star, const EdgeTags* tags) 
     // Boundary facets through v: faces of the ball containing v whose two
     // tets differ in label, each counted from its lower-index tet. Both tets
     // of such a face contain v, so with one label in S(v) there is none.
-    for (TetId t : star.ball) {
-        if (one_label) break;
-        const int iv = mesh.local_index(t, v);
-        for (int i = 0; i < 4; ++i) {
-            if (i == iv) continue;
-            const TetId u = mesh.neighbor(t, i);
-            if (mesh.label(u) == mesh.label(t) || u < t) continue;
-            VertexId x, y;
-            for (int k : kTetFace[i]) {
-                const VertexId w = mesh.vertex(t, k);
-                if (w == v) continue;
-                (x.valid() ? y : x) = w;
+    if (!one_label)
+        for (TetId t : star.ball) {
+            const int iv = mesh.local_index(t, v);
+            for (int i = 0; i < 4; ++i) {
+                if (i == iv) continue;
+                const TetId u = mesh.neighbor(t, i);
+                if (mesh.label(u) == mesh.label(t) || u < t) continue;
+                VertexId x, y;
+                for (int k : kTetFace[i]) {
+                    const VertexId w = mesh.vertex(t, k);
+                    if (w == v) continue;
+                    (x.valid() ? y : x) = w;
+                }
+                if (y < x) std::swap(x, y);
+                const Label lt = mesh.label(t), lu = mesh.label(u);
+                star.boundary_link.push_back({{x, y}, {std::min(lt, lu), std::max(lt, lu)}});
+                for (VertexId w : {x, y}) ++star.neighbors[star.slot_[w.index()]].boundary_facets;
             }
-            if (y < x) std::swap(x, y);
-            const Label lt = mesh.label(t), lu = mesh.label(u);
-            star.boundary_link.push_back({{x, y}, {std::min(lt, lu), std::max(lt, lu)}});
-            for (VertexId w : {x, y}) ++star.neighbors[star.slot_[w.index()]].boundary_facets;
         }
-    }
     if (tags && !tags->empty())
         for (auto& n : star.neighbors) n.tag = tags->get(v, n.w);
 }
