@@ -162,23 +162,13 @@ CollapseKind collapse_kind(const TetMesh& mesh, const VertexStar& sa, VertexKind
 
 namespace {
 
-// Test 2's limit, in local targets. A collapse that moves a volume vertex or
-// keeps one allows new edges up to 1.4 targets, not the split threshold 4/3:
-// with 4/3 a collapse whose new edges come out just over 4/3 is refused
-// although the smoothing that follows shortens them (or the next split pass
-// halves them), and the short edges stay (hand.mesh 1x: 15% of the edges
-// under 4/5 l, 1% over 4/3 l, 83.7% within; with 1.4 at 1x / 2x: hand 88.0 /
-// 86.7% (was 83.4 / 81.4), t16 85.9 / 84.3 (81.8 / 77.6), cgal_sphere 88.4 /
-// 80.9 (85.0 / 82.0); 1.45 and 1.5 gave 1-2 points more but a 24.2 degree
-// tet on cleaver_spheres_argmax at 2 voxels). The paper's 4/3 where only
-// interface vertices move, whose new edges shape the interface (relaxed
-// there, a session 4 -> 2 -> 1 on hand.mesh ended 4.3 times farther from the
-// input than the direct run), and next to feature curves and corners (a free
-// user curve on cgal_sphere kept a 7-degree tet between three of its chain
-// vertices). da, db: the vertex kinds' dimensions.
-double test2_limit(int da, int db) {
+// Test 2's limit, in local targets (CollapseLengthLimits says why): by the
+// kinds' dimensions da, db of the edge's ends.
+double test2_limit(const CollapseLengthLimits& limits, int da, int db) {
     const int volume = dimension(VertexKind::Volume), surface = dimension(VertexKind::Surface);
-    return std::min(da, db) >= surface && std::max(da, db) == volume ? 1.4 : 4.0 / 3.0;
+    if (std::min(da, db) >= surface && std::max(da, db) == volume) return limits.volume;
+    if (da == surface && db == surface) return limits.surface;
+    return limits.feature;
 }
 
 // Test 2 on the balls alone, before any star is built: most short edges are
@@ -347,7 +337,7 @@ CollapseFailure collapse_edge(OpContext& ctx, VertexId a, VertexId b, const Coll
     // different kinds only the higher-dimensional one's, walked first; the
     // other is walked once the precheck passes (about half of the refusals
     // are such pairs, e.g. a surface vertex next to a feature curve).
-    const double limit = test2_limit(da, db);
+    const double limit = test2_limit(ctx.length_limits, da, db);
     auto length_refuses = [&] {
         return options.check_edge_length && !length_test_may_pass(ctx, pa->ball, da, pb->ball, db, a, b, limit);
     };

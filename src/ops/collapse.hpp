@@ -5,8 +5,9 @@
 // condition S(e) = S(moving vertex) completes it. A collapse is then checked
 // fully before anything changes:
 //   - the paper's test 1: every updated tet keeps a positive volume (exact),
-//   - the paper's test 2: no new edge longer than 4/3 of its target (1.4 where
-//     a volume vertex moves or stays: test2_limit in collapse.cpp says why),
+//   - the paper's test 2: no new edge longer than 4/3 of its target next to
+//     feature curves, 1.4 where a volume vertex moves or stays, 1.5 between
+//     two surface vertices (CollapseLengthLimits in context.hpp says why),
 //   - the paper's tests 3 and 4 and the link condition (Dey et al. 1999) in
 //     the whole closed complex, in the complex of boundary facets and in the
 //     graph of feature edges: together they forbid every collapse that would

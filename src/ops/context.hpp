@@ -73,6 +73,43 @@ struct DeviationBounds {
     std::optional<double> move = 0.1;
 };
 
+/// Test 2 of a collapse (section 4.3): no new edge longer than these, in
+/// local targets, by the kinds of the edge's ends (collapse.cpp,
+/// test2_limit). The paper's 4/3 is the split threshold: a collapse whose new
+/// edges come out just over it is refused although the smoothing that
+/// follows shortens them (or the next split pass halves them), and the short
+/// edge stays.
+struct CollapseLengthLimits {
+    /// A volume vertex moves or stays. hand.mesh with 4/3: 15% of the edges
+    /// under 4/5 l, 1% over 4/3 l; with 1.4 at 1x / 2x, edges within [4/5,
+    /// 4/3] l: hand 83.4 / 81.4 -> 88.0 / 86.7%, t16 81.8 / 77.6 -> 85.9 /
+    /// 84.3%. 1.45 and 1.5 gave 1-2 points more but a 24.2 degree tet on
+    /// cleaver_spheres_argmax at 2 voxels.
+    double volume = 1.4;
+    /// Two surface vertices of one interface (a similarity collapse on it).
+    /// In a near-regular interface of edges l, a short edge s collapses only
+    /// if l + s/2 stays under the limit: with 4/3, edges in [2/3, 4/5) l never
+    /// do, and the interfaces kept 15-19% of their edges under 4/5 l (their
+    /// mean 0.94 l). 1.5 admits them, and the tangential smoothing evens the
+    /// ring out afterwards (boundary edges over 4/3 l: 0.2-0.7% with either).
+    /// The 31 runs of the main benchmark, each twice (targets x1 and x1.003:
+    /// the runs are chaotic), against 4/3: runs with 90% of their edges in
+    /// range 12 / 13 -> 18 / 18, the mean fraction 82.3 -> 83.8%, runs under
+    /// 25 degrees 6 / 5 -> 5 / 3, the interface distances' geometric mean
+    /// +5.4 / +0.8% (the two samples of 4/3 differ by 4.7%), runs within the
+    /// issue's bound L/2/diag 24 / 24 -> 22 / 23 (runs near the bound moving
+    /// both ways). 1.4: 15 / 15 runs at 90%. Not kept: admitting the long
+    /// chords only where their midpoints stay within 0.05 l of the MLS
+    /// surface (15 / 16 runs at 90%, the same distances). Session steps use
+    /// the paper's 4/3 (the driver sets it: no deviation bound holds their
+    /// interfaces).
+    double surface = 1.5;
+    /// Next to feature curves and corners: the paper's 4/3 (a free user curve
+    /// on cgal_sphere kept a 7-degree tet between three of its chain
+    /// vertices with more).
+    double feature = 4.0 / 3.0;
+};
+
 struct OpContext {
     TetMesh& mesh;
     std::vector<VertexKind>& kinds;
@@ -84,6 +121,7 @@ struct OpContext {
     const FeatureCurves* curves = nullptr;
     QualityBounds quality;
     DeviationBounds deviation;
+    CollapseLengthLimits length_limits;
     /// Tagged user feature edges (issue 5, Table 2); null when there are none.
     /// Split and collapse keep it up to date.
     EdgeTags* tags = nullptr;

@@ -649,12 +649,17 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
                        .quality = {.acceptable = std::sin(options.min_angle * 3.14159265358979323846 / 180.0),
                                    .restoring = options.reference ? std::optional(kRestoringSine) : std::nullopt},
                        .deviation = {},
+                       .length_limits = {},
                        .tags = feature_prep.tags.empty() ? nullptr : &feature_prep.tags,
                        .scratch = {},
                        .plan = {}};
     // (DeviationBounds says why: voxel staircases, session steps)
     if (mls.projection() == Projection::Pss || options.reference) ctx.deviation.move = std::nullopt;
     if (options.reference) ctx.deviation.collapse = std::nullopt;
+    // Session steps: no deviation bound holds their interfaces near the
+    // previous output, so the interfaces' collapses keep the paper's 4/3
+    // (CollapseLengthLimits::surface).
+    if (options.reference) ctx.length_limits.surface = ctx.length_limits.feature;
     if (!options.only_labels.empty()) {
         std::vector<Label> selected = options.only_labels;
         std::sort(selected.begin(), selected.end());

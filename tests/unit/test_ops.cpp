@@ -420,6 +420,39 @@ TEST(Collapse, EdgeLengthTestCountsMaterialEdgesOnly) {
     EXPECT_EQ(ops::collapse_edge(f.ctx, c, d), ops::CollapseFailure::EdgeTooLong);
 }
 
+TEST(Collapse, SurfaceCollapsesMayMakeEdgesUpToTheirOwnLimit) {
+    // Two surface vertices of the interface x = 2 at a target where the
+    // midpoint's farthest ring vertex lies 1.42 targets away: over 4/3, under
+    // CollapseLengthLimits::surface (1.5). Refused with the paper's 4/3,
+    // not for its length with the default.
+    const auto two = [](int i, int, int) { return i < 2 ? 1 : 2; };
+    double farthest = 0;
+    {
+        Fixture f(cube_grid(4, two));
+        const VertexId a = vertex_at(f.mesh, Vec3(2, 2, 2)), b = vertex_at(f.mesh, Vec3(2, 2, 1));
+        const Vec3 mid = 0.5 * (f.mesh.position(a) + f.mesh.position(b));
+        std::vector<VertexId> ring;
+        for (VertexId v : {a, b}) {
+            f.mesh.vertex_neighbors(v, ring);
+            for (VertexId w : ring)
+                if (!f.mesh.is_dummy(w) && w != a && w != b) farthest = std::max(farthest, (f.mesh.position(w) - mid).norm());
+        }
+    }
+    const double target = farthest / 1.42;
+    ASSERT_LT(1.0, 0.8 * target);  // the edge (length 1) is short
+    for (const double limit : {4.0 / 3.0, ops::CollapseLengthLimits{}.surface}) {
+        Fixture f(cube_grid(4, two), target);
+        f.ctx.length_limits.surface = limit;
+        const VertexId a = vertex_at(f.mesh, Vec3(2, 2, 2)), b = vertex_at(f.mesh, Vec3(2, 2, 1));
+        ASSERT_EQ(f.ctx.kind(a), VertexKind::Surface);
+        ASSERT_EQ(f.ctx.kind(b), VertexKind::Surface);
+        const ops::CollapseFailure result = ops::collapse_edge(f.ctx, a, b);
+        if (limit < 1.42) EXPECT_EQ(result, ops::CollapseFailure::EdgeTooLong);
+        else EXPECT_NE(result, ops::CollapseFailure::EdgeTooLong) << ops::to_string(result);
+        f.expect_valid_and_same_topology();
+    }
+}
+
 /// Interface x = 2 between labels 1 and 2, its vertex (2, 2, 2) pushed `bump`
 /// into label 2 (the tip of a thin part, one vertex wide).
 MeshData bumped_interface(double bump) {
