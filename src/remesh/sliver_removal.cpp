@@ -105,8 +105,39 @@ bool try_split(OpContext& ctx, TetId t, VertexStar& star, std::vector<TetId>& sh
     return true;
 }
 
+// A feature vertex slides along its 1-junction towards either of its two
+// feature neighbours, a fraction of the tet's mean edge, back on the input's
+// curve, keeping only strict improvements. A tet whose four vertices lie on
+// 1-junctions (where three materials meet the box of an image) has no other
+// vertex to move (cleaver_spheres_argmax at 4 voxels: 24.4 -> 25.0 degrees).
+// No slide leaves the edge it slides along under 4/5 l: the needle that
+// made was then collapsed at the acceptable bound (the ring at 0.5x: 30.0 ->
+// 28.1 degrees). The 31 runs of the main benchmark, twice (targets x1 and
+// x1.003), against no slides: the lowest minimum of the smooth inputs 24.4 /
+// 25.1 -> 25.0 / 25.1 degrees, cleaver_spheres 1x 28.1 / 27.6 -> 29.5 / 28.7,
+// ircad_tets_labled 0.5x tets under 20 degrees 48 / 42 -> 38 / 43, the
+// interface distances' geometric mean +0.9 / -0.2%, edges in range the same.
+bool slide_along_curve(OpContext& ctx, const VertexStar& star, double mean_edge) {
+    const TetMesh& mesh = ctx.mesh;
+    const Vec3 x = mesh.position(star.v);
+    for (const auto& n : star.neighbors) {
+        if (!VertexStar::is_feature_edge(n) || mesh.is_dummy(n.w)) continue;
+        const Vec3 d = mesh.position(n.w) - x;
+        const double len = d.norm();
+        if (!(len > 0)) continue;
+        for (double step : {0.2, 0.1, 0.05}) {
+            const Vec3 p = x + std::min(step * mean_edge, 0.5 * len) / len * d;
+            const Vec3 target = ops::project_on_model(ctx, star, p).value_or(p);
+            if (ctx.too_short(target, mesh.position(n.w))) continue;  // (a needle the collapses would take)
+            if (ops::try_move(ctx, star, target, ops::MoveAcceptance::Improving)) return true;
+        }
+    }
+    return false;
+}
+
 // Moves a vertex of t away from its opposite face (tangentially and back on
-// the interface for surface vertices), keeping only strict improvements.
+// the interface for surface vertices; feature vertices along their curve),
+// keeping only strict improvements.
 bool try_moves(OpContext& ctx, TetId t, VertexStar& star) {
     TetMesh& mesh = ctx.mesh;
     const auto c = mesh.corners(t);
@@ -115,11 +146,15 @@ bool try_moves(OpContext& ctx, TetId t, VertexStar& star) {
     for (int i = 0; i < 4; ++i) {
         const VertexId v = mesh.vertex(t, i);
         const VertexKind kind = ctx.kind(v);
-        if (kind == VertexKind::Corner || kind == VertexKind::Feature) continue;
+        if (kind == VertexKind::Corner) continue;
         // (smooth_vertex leaves v's star in `star`; corners are skipped above)
         const ops::SmoothResult smoothed = ops::smooth_vertex(ctx, v, star, ops::MoveAcceptance::Improving);
         if (smoothed == ops::SmoothResult::Moved) return true;
         if (smoothed == ops::SmoothResult::NotEditable) continue;
+        if (kind == VertexKind::Feature) {
+            if (slide_along_curve(ctx, star, mean_edge)) return true;
+            continue;
+        }
         if (ops::optimize_vertex(ctx, star)) return true;
         const auto& f = kTetFace[i];
         Vec3 n = (c[f[2]] - c[f[0]]).cross(c[f[1]] - c[f[0]]).normalized();  // towards v

@@ -12,6 +12,7 @@
 #include "ops/split.hpp"
 #include "remesh/feature_complex.hpp"
 #include "remesh/interface_fit.hpp"
+#include "remesh/sliver_removal.hpp"
 
 #include <mavr/quality.hpp>
 #include <mavr/tet_mesh.hpp>
@@ -996,4 +997,60 @@ TEST(Property, RandomOperationsOnRandomMultiMaterialMeshesKeepValidityAndTopolog
         }
         EXPECT_GT(applied, 20u) << "seed " << seed;
     }
+}
+
+// ---- sliver removal (remesh/sliver_removal.cpp) ------------------------------
+
+double worst_material_dihedral(const TetMesh& mesh) {
+    double worst = 180.0;
+    mesh.for_each_tet([&](TetId t) {
+        if (mesh.label(t) <= 0) return;
+        const auto c = mesh.corners(t);
+        worst = std::min(worst, min_dihedral_degrees(c[0], c[1], c[2], c[3]));
+    });
+    return worst;
+}
+
+TEST(SliverRemoval, RaisesTheWorstTetAndCountsWhatRemains) {
+    // An interior vertex pushed most of the way to a cube corner flattens the
+    // tets around it; every operation keeps the mesh valid and its topology,
+    // the worst angle goes up and `remaining` counts the tets still under it.
+    Fixture f(cube_grid(4, [](int, int, int) { return 1; }), 1.0);
+    const VertexId v = vertex_at(f.mesh, Vec3(2, 2, 2));
+    f.mesh.set_position(v, Vec3(2.7, 2.7, 2.7));
+    const double before = worst_material_dihedral(f.mesh);
+    const SliverStats stats = remove_slivers(f.ctx, 30.0);
+    f.expect_valid_and_same_topology();
+    EXPECT_GT(worst_material_dihedral(f.mesh), before + 5.0);
+    std::size_t under = 0;
+    f.mesh.for_each_tet([&](TetId t) {
+        if (f.mesh.label(t) <= 0) return;
+        const auto c = f.mesh.corners(t);
+        under += min_dihedral_degrees(c[0], c[1], c[2], c[3]) < 30.0;
+    });
+    EXPECT_EQ(stats.remaining, under);
+    EXPECT_GT(stats.rounds, 0);
+}
+
+TEST(SliverRemoval, FeatureVerticesSlideAlongTheirCurve) {
+    // Three materials meet along the line x = y = 2 (a 1-junction); its
+    // vertex at z = 2 pushed along the line to z = 2.35 squeezes the tets
+    // between it and its neighbour at z = 3. Sliver removal may move it along
+    // the line only (the segment is the curve: no curve model here; pushed
+    // farther, the short edge is a needle that sliver removal collapses), and the
+    // worst tet goes up.
+    Fixture f(cube_grid(4, [](int i, int j, int) { return i < 2 ? 1 : j < 2 ? 2 : 3; }), 1.0);
+    const VertexId v = vertex_at(f.mesh, Vec3(2, 2, 2));
+    ASSERT_EQ(f.ctx.kind(v), VertexKind::Feature);
+    f.mesh.set_position(v, Vec3(2, 2, 2.35));
+    const double before = worst_material_dihedral(f.mesh);
+    ASSERT_LT(before, 40.0);  // (the grid's own tets: 45 degrees and more)
+    remove_slivers(f.ctx, 40.0);
+    f.expect_valid_and_same_topology();
+    ASSERT_TRUE(f.mesh.is_alive(v));
+    const Vec3 p = f.mesh.position(v);
+    EXPECT_NEAR(p.x(), 2.0, 1e-12);
+    EXPECT_NEAR(p.y(), 2.0, 1e-12);
+    EXPECT_LT(p.z(), 2.3) << "the feature vertex did not slide back";
+    EXPECT_GT(worst_material_dihedral(f.mesh), before);
 }
