@@ -655,11 +655,12 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
                        .plan = {}};
     // (DeviationBounds says why: voxel staircases, session steps)
     if (mls.projection() == Projection::Pss || options.reference) ctx.deviation.move = std::nullopt;
-    if (options.reference) ctx.deviation.collapse = std::nullopt;
-    // Session steps: no deviation bound holds their interfaces near the
-    // previous output, so the interfaces' collapses keep the paper's 4/3
-    // (CollapseLengthLimits::surface).
-    if (options.reference) ctx.length_limits.surface = ctx.length_limits.feature;
+    if (options.reference) {
+        ctx.deviation.collapse = std::nullopt;
+        // No deviation bound then holds the interfaces near the previous
+        // output: their collapses keep the paper's 4/3 (CollapseLengthLimits).
+        ctx.length_limits.surface = ctx.length_limits.feature;
+    }
     if (!options.only_labels.empty()) {
         std::vector<Label> selected = options.only_labels;
         std::sort(selected.begin(), selected.end());

@@ -1001,15 +1001,9 @@ TEST(Property, RandomOperationsOnRandomMultiMaterialMeshesKeepValidityAndTopolog
 
 // ---- sliver removal (remesh/sliver_removal.cpp) ------------------------------
 
-double worst_material_dihedral(const TetMesh& mesh) {
-    double worst = 180.0;
-    mesh.for_each_tet([&](TetId t) {
-        if (mesh.label(t) <= 0) return;
-        const auto c = mesh.corners(t);
-        worst = std::min(worst, min_dihedral_degrees(c[0], c[1], c[2], c[3]));
-    });
-    return worst;
-}
+/// The quality of the material tets, as meshcheck measures it.
+QualityReport material_quality(const TetMesh& mesh) { return quality_report(mesh.to_mesh_data()); }
+double worst_material_dihedral(const TetMesh& mesh) { return material_quality(mesh).dihedral_min; }
 
 TEST(SliverRemoval, RaisesTheWorstTetAndCountsWhatRemains) {
     // An interior vertex pushed most of the way to a cube corner flattens the
@@ -1021,14 +1015,9 @@ TEST(SliverRemoval, RaisesTheWorstTetAndCountsWhatRemains) {
     const double before = worst_material_dihedral(f.mesh);
     const SliverStats stats = remove_slivers(f.ctx, 30.0);
     f.expect_valid_and_same_topology();
-    EXPECT_GT(worst_material_dihedral(f.mesh), before + 5.0);
-    std::size_t under = 0;
-    f.mesh.for_each_tet([&](TetId t) {
-        if (f.mesh.label(t) <= 0) return;
-        const auto c = f.mesh.corners(t);
-        under += min_dihedral_degrees(c[0], c[1], c[2], c[3]) < 30.0;
-    });
-    EXPECT_EQ(stats.remaining, under);
+    const QualityReport after = material_quality(f.mesh);
+    EXPECT_GT(after.dihedral_min, before + 5.0);
+    EXPECT_EQ(stats.remaining, after.tets_min_dihedral_below.at(30));
     EXPECT_GT(stats.rounds, 0);
 }
 
