@@ -97,6 +97,11 @@ MlsModel MlsModel::build(const std::vector<Vec3>& points, const std::vector<Boun
         impl.samples += s.positions.size();
         impl.interfaces.push_back(make_model(std::move(s), pss ? options.pss_support : options.hpss_support));
     }
+    std::vector<std::vector<BoundaryFacet>> by_interface(impl.interfaces.size());
+    for (const BoundaryFacet& f : facets)
+        if (const InterfaceModel* m = impl.find(f.key)) by_interface[m - impl.interfaces.data()].push_back(f);
+    for (std::size_t i = 0; i < by_interface.size(); ++i)
+        impl.interfaces[i].staircase = is_voxel_staircase(points, by_interface[i]);
     return model;
 }
 
@@ -132,6 +137,22 @@ std::vector<InterfaceKey> MlsModel::sampled_keys() const {
 std::span<const Vec3> MlsModel::samples(InterfaceKey key) const {
     const InterfaceModel* m = impl_->find(key);
     return m ? std::span<const Vec3>(m->positions) : std::span<const Vec3>();
+}
+
+void MlsModel::samples_in_box(InterfaceKey key, const Vec3& lo, const Vec3& hi, std::vector<Vec3>& out) const {
+    const InterfaceModel* m = impl_->find(key);
+    if (!m) return;
+    m->grid.for_each_range(lo, hi, [&](std::uint32_t begin, std::uint32_t end) {
+        for (std::uint32_t i = begin; i < end; ++i) {
+            const Vec3& x = m->positions[i];
+            if ((x.array() >= lo.array()).all() && (x.array() <= hi.array()).all()) out.push_back(x);
+        }
+    });
+}
+
+bool MlsModel::is_staircase(InterfaceKey key) const {
+    const InterfaceModel* m = impl_->find(key);
+    return m && m->staircase;
 }
 
 std::size_t MlsModel::num_samples() const { return impl_->samples; }

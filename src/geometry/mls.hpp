@@ -104,6 +104,13 @@ public:
     /// The point samples of an interface, in no particular order (empty when
     /// it is absent or not sampled): the input's interface as points.
     std::span<const Vec3> samples(InterfaceKey key) const;
+    /// Appends to `out` the samples of an interface inside the box [lo, hi]
+    /// (a grid query: O(samples in the cells the box overlaps)).
+    void samples_in_box(InterfaceKey key, const Vec3& lo, const Vec3& hi, std::vector<Vec3>& out) const;
+    /// Whether the interface's input facets are a voxel staircase (judged on
+    /// that interface alone, as is_voxel_staircase): its samples are then the
+    /// steps, not the surface they stand for.
+    bool is_staircase(InterfaceKey key) const;
     /// Number of samples of all interfaces. Memory is about 40 bytes per
     /// sample; a facet gets its vertices plus at most 64 interior samples, and
     /// an interface at most 8 interior samples per facet on average (the

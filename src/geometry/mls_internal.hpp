@@ -39,6 +39,7 @@ std::vector<InterfaceSamples> sample_interfaces(const std::vector<Vec3>& points,
 struct InterfaceModel {
     InterfaceKey key;
     double support = 0.0;  ///< kernel support h
+    bool staircase = false;  ///< its facets are a voxel staircase (is_voxel_staircase)
     PointGrid grid;        ///< cells of side 2h
     std::vector<Vec3> positions;
     std::vector<Eigen::Vector3f> normals;

@@ -145,6 +145,7 @@ const char* to_string(CollapseFailure f) {
         case CollapseFailure::InvertedTet: return "inverted tet";
         case CollapseFailure::QualityLoss: return "quality loss";
         case CollapseFailure::SurfaceDeviation: return "surface deviation";
+        case CollapseFailure::InputDeviation: return "input deviation";
         case CollapseFailure::NotAnEdge: return "not an edge";
     }
     return "?";
@@ -297,6 +298,12 @@ CollapseFailure check_placement(OpContext& ctx, const VertexStar& moving, const 
             if (!mesh.is_dummy(t) && !in_shell(t))
                 if (const CollapseFailure f = check_tet(mesh.vertices(t), mesh.label(t)); f != CollapseFailure::None)
                     return f;
+
+    // Fidelity to the input (last: the dearest test).
+    if (ctx.deviation.collapse_input && ctx.mls && !moving.boundary_link.empty() &&
+        !keeps_input_near(mesh, *ctx.mls, moving, staying, p, *ctx.deviation.collapse_input * ctx.target(p),
+                          ctx.sample_scratch))
+        return CollapseFailure::InputDeviation;
     return CollapseFailure::None;
 }
 

@@ -37,6 +37,7 @@ enum class CollapseFailure {
     InvertedTet,         ///< test 1
     QualityLoss,
     SurfaceDeviation,    ///< a vanishing boundary vertex would end far from the interface (ops/deviation.hpp)
+    InputDeviation,      ///< the interface would leave the input's (ops/deviation.hpp, keeps_input_near)
     NotAnEdge,           ///< a and b are not joined by an edge
 };
 

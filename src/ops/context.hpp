@@ -61,6 +61,21 @@ struct DeviationBounds {
     /// bound): octopus-low 1x 2.3e-2; 0.4: 5.5e-2 (the tentacle tip still
     /// goes); 0.15: fewer edges in range (cgal_elephant 2x 70.9 -> 62.0%).
     std::optional<double> collapse = 0.25;
+    /// A collapse against the input's interfaces (keeps_input_near): the
+    /// MLS samples of the input within this of the interface around the
+    /// collapse stay within it; none: no such test. Not on voxel staircases
+    /// (their samples are the steps) nor in session steps (as `collapse`).
+    /// The 31 runs of the main benchmark, each twice (targets x1, x1.003),
+    /// against `collapse` alone: runs within the bound L/2/diag 22 /
+    /// 23 -> 24 / 24, the interface distances' geometric mean -4.3 / -3.4%
+    /// (cgal_elephant 1x 1.15e-3 -> 8.6e-4, octopus-low 2x 4.66e-2 ->
+    /// 2.97e-2, hand 2x 1.34e-2 -> 1.12e-2), runs with 90% of their edges in
+    /// [4/5, 4/3] l 18 / 18 -> 15 / 16 (cgal_elephant 1x 0.904 -> 0.888,
+    /// selfintersecting_ring 1x 0.901 -> 0.897, octopus-low 0.5x 0.905 ->
+    /// 0.894: details kept cost short edges). 0.35: 15 / 18 runs at 90%, 23
+    /// / 21 within the bound; with `collapse` at 0.4 or off, the same as
+    /// with it at 0.25 within the runs' noise (16 / 16 at 90%, 24 / 24).
+    std::optional<double> collapse_input = 0.25;
     /// A smoothing move of a surface vertex where the boundary is sharp
     /// (ops::sharp_fan; feature vertices slide along their curve): the
     /// vertex's old position against its facets at the new one (the back-off
@@ -129,6 +144,8 @@ struct OpContext {
     VertexStar scratch[2];
     /// The cavity plan reused by the operations.
     CavityPlan plan;
+    /// Scratch of the fidelity tests (input samples near an operation).
+    std::vector<Vec3> sample_scratch;
 
     VertexKind kind(VertexId v) const { return kinds[v.index()]; }
     void set_kind(VertexId v, VertexKind k) {

@@ -13,9 +13,14 @@
 #pragma once
 
 #include "geometry/closest_point.hpp"
+#include "geometry/mls.hpp"
 #include "remesh/feature_complex.hpp"
 
 #include <mavr/tet_mesh.hpp>
+
+#include <algorithm>
+#include <limits>
+#include <vector>
 
 namespace mavr::ops {
 
@@ -30,6 +35,69 @@ inline bool near_moved_fan(const TetMesh& mesh, const VertexStar& star, const Ve
         if ((c - x).squaredNorm() <= limit2) return true;
     }
     return false;
+}
+
+/// The collapse of `moving` into `staying`, which ends at p, against the
+/// input's interfaces (the MLS model's samples, built from the input and kept
+/// for the whole run): near_moved_fan compares the vanishing vertex with the
+/// current interface only, so collapse after collapse a detail narrower than
+/// the target erodes (a pit in cleaver_spheres' bottom face, the elephant's
+/// trunk tip at 1x), each step within the bound of the mesh it started from.
+/// Here every sample of an interface of moving's facets, inside the patch's
+/// box grown by `limit`, must end no farther than max(limit, its distance
+/// before) from that interface's patch (the facets of both stars): a sample
+/// the patch represented within the bound stays within it, one it did not
+/// gets no worse. The patch's outer border does not change, so the samples
+/// whose nearest patch point is on it pass. Voxel staircases are not tested
+/// (their samples are the steps, up to a voxel off the surface they stand
+/// for: the argmax image at 4 voxels lost 9 points of edges in range and
+/// fell to 22.8 degrees). `samples` is scratch.
+inline bool keeps_input_near(const TetMesh& mesh, const MlsModel& mls, const VertexStar& moving,
+                             const VertexStar& staying, const Vec3& p, double limit, std::vector<Vec3>& samples) {
+    using Interface = std::array<Label, 2>;
+    const double limit2 = limit * limit;
+    const VertexId a = moving.v, b = staying.v;
+    Interface done[4];
+    int num_done = 0;
+    for (const auto& first : moving.boundary_link) {
+        const Interface I = first.interface;
+        if (std::find(done, done + num_done, I) != done + num_done) continue;
+        if (num_done < 4) done[num_done++] = I;
+        if (mls.is_staircase({I[0], I[1]})) continue;  // the samples are the steps
+        // The patch before (a's facets, then b's without the shell's) and its box.
+        Vec3 lo = p, hi = p;
+        auto grow = [&](const Vec3& q) {
+            lo = lo.cwiseMin(q);
+            hi = hi.cwiseMax(q);
+        };
+        for (const VertexStar* s : {&moving, &staying}) {
+            grow(mesh.position(s->v));
+            for (const auto& f : s->boundary_link)
+                if (f.interface == I) {
+                    grow(mesh.position(f.edge[0]));
+                    grow(mesh.position(f.edge[1]));
+                }
+        }
+        samples.clear();
+        mls.samples_in_box({I[0], I[1]}, lo - Vec3::Constant(limit), hi + Vec3::Constant(limit), samples);
+        for (const Vec3& x : samples) {
+            // The nearest facet of the patch, with every facet of it at q for s.v (the shell's facets, on both stars, once).
+            auto nearest2 = [&](bool after) {
+                double best = std::numeric_limits<double>::infinity();
+                for (const VertexStar* s : {&moving, &staying})
+                    for (const auto& f : s->boundary_link) {
+                        if (f.interface != I || (s == &staying && f.has(a))) continue;
+                        if (after && f.has(s == &moving ? b : a)) continue;  // vanishes with the shell
+                        const Vec3& q = after ? p : mesh.position(s->v);
+                        best = std::min(best, (closest_on_triangle(x, q, mesh.position(f.edge[0]),
+                                                                   mesh.position(f.edge[1])) - x).squaredNorm());
+                    }
+                return best;
+            };
+            if (nearest2(true) > limit2 && nearest2(false) <= limit2) return false;
+        }
+    }
+    return true;
 }
 
 /// Is the boundary around star.v sharp: two of its facets whose outward

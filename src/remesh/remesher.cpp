@@ -652,11 +652,16 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
                        .length_limits = {},
                        .tags = feature_prep.tags.empty() ? nullptr : &feature_prep.tags,
                        .scratch = {},
-                       .plan = {}};
+                       .plan = {},
+                       .sample_scratch = {}};
     // (DeviationBounds says why: voxel staircases, session steps)
-    if (mls.projection() == Projection::Pss || options.reference) ctx.deviation.move = std::nullopt;
+    if (mls.projection() == Projection::Pss || options.reference) {
+        ctx.deviation.move = std::nullopt;
+        ctx.deviation.collapse_input = std::nullopt;
+    }
     if (options.reference) {
         ctx.deviation.collapse = std::nullopt;
+        ctx.deviation.collapse_input = std::nullopt;
         // No deviation bound then holds the interfaces near the previous
         // output: their collapses keep the paper's 4/3 (CollapseLengthLimits).
         ctx.length_limits.surface = ctx.length_limits.feature;

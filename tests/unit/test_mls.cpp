@@ -269,6 +269,42 @@ TEST(Mls, VoxelStaircaseDetection) {
     EXPECT_EQ(MlsModel::build(ball.points, ball.facets).projection(), Projection::Pss);
 }
 
+TEST(Mls, StaircaseIsJudgedPerInterface) {
+    // A voxel ball {0, 1} inside a triangulated sphere {1, 2}, one model.
+    Surface s = voxel_ball(1.0, 0.1);
+    const auto offset = std::uint32_t(s.points.size());
+    const Surface sphere = icosphere(10, 1.5);
+    s.points.insert(s.points.end(), sphere.points.begin(), sphere.points.end());
+    for (BoundaryFacet f : sphere.facets) {
+        for (auto& v : f.v) v += offset;
+        s.facets.push_back(f);
+    }
+    const MlsModel m = MlsModel::build(s.points, s.facets, with(Projection::Hpss));
+    EXPECT_TRUE(m.is_staircase({0, 1}));
+    EXPECT_TRUE(m.is_staircase({1, 0}));
+    EXPECT_FALSE(m.is_staircase({1, 2}));
+    EXPECT_FALSE(m.is_staircase({0, 2}));  // absent
+}
+
+TEST(Mls, SamplesInABoxAreExactlyThoseInside) {
+    const Surface s = icosphere(10, 1.0);
+    const MlsModel m = MlsModel::build(s.points, s.facets, with(Projection::Hpss));
+    const Vec3 lo(0.2, -0.3, 0.5), hi(0.9, 0.4, 1.1);
+    std::vector<Vec3> found{Vec3(9, 9, 9)};  // appended to, not replaced
+    m.samples_in_box({1, 2}, lo, hi, found);
+    ASSERT_EQ(found.front(), Vec3(9, 9, 9));
+    found.erase(found.begin());
+    std::size_t inside = 0;
+    for (const Vec3& x : m.samples({1, 2}))
+        inside += (x.array() >= lo.array()).all() && (x.array() <= hi.array()).all();
+    EXPECT_GT(inside, 10u);
+    EXPECT_EQ(found.size(), inside);
+    for (const Vec3& x : found) EXPECT_TRUE((x.array() >= lo.array()).all() && (x.array() <= hi.array()).all());
+    std::vector<Vec3> none;
+    m.samples_in_box({0, 1}, lo, hi, none);
+    EXPECT_TRUE(none.empty());
+}
+
 TEST(Mls, PssSmoothsTheVoxelStaircase) {
     const double voxel = 0.1;
     const Surface ball = voxel_ball(1.0, voxel);

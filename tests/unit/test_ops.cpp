@@ -487,6 +487,38 @@ TEST(Collapse, TipOfTheInterfaceIsNotCutOff) {
     }
 }
 
+TEST(Collapse, DetailOfTheInputIsNotErodedStepByStep) {
+    // The input's interface x = 2 has a narrow bump 0.6 high at (2, 2, 2);
+    // the mesh's vertex there is only 0.3 out (an earlier step rounded it).
+    // Target 1.7: the current-mesh bound (0.425) lets the vertex vanish into
+    // a flat fan, but the input's samples on the bump's top, 0.3 from the
+    // interface before, would end 0.6 from it: keeps_input_near refuses
+    // every placement that flattens the bump. Without it the midpoint goes.
+    const MlsModel mls = bumped_plane(0.6);
+    for (const bool against_input : {true, false}) {
+        Fixture f(bumped_interface(0.3), 1.7);
+        f.ctx.mls = &mls;
+        if (!against_input) f.ctx.deviation.collapse_input = std::nullopt;
+        const VertexId tip = vertex_at(f.mesh, Vec3(2.3, 2, 2)), b = vertex_at(f.mesh, Vec3(2, 2, 1));
+        ASSERT_EQ(f.ctx.kind(tip), VertexKind::Surface);
+        ASSERT_EQ(f.ctx.kind(b), VertexKind::Surface);
+        const double before = largest_miss(f.mesh, mls);
+        VertexId survivor;
+        const ops::CollapseFailure result = ops::collapse_edge(f.ctx, tip, b, {}, &survivor);
+        f.expect_valid_and_same_topology();
+        if (against_input) {
+            EXPECT_TRUE(result == ops::CollapseFailure::None || result == ops::CollapseFailure::InputDeviation)
+                << ops::to_string(result);
+            EXPECT_TRUE(vertex_at(f.mesh, Vec3(2.3, 2, 2)).valid()) << "the bump was flattened";
+            EXPECT_LE(largest_miss(f.mesh, mls), std::max(before, 0.25 * 1.7) + 1e-9);
+        } else {
+            ASSERT_EQ(result, ops::CollapseFailure::None);
+            EXPECT_FALSE(vertex_at(f.mesh, Vec3(2.3, 2, 2)).valid());
+            EXPECT_GT(largest_miss(f.mesh, mls), 0.25 * 1.7);
+        }
+    }
+}
+
 TEST(Collapse, VerticesWithoutAnEdgeAreRefusedAndNothingChanges) {
     Fixture f(cube_grid(4, [](int, int, int) { return 1; }), 10.0);
     const VertexId a = vertex_at(f.mesh, Vec3(1, 1, 1)), b = vertex_at(f.mesh, Vec3(3, 3, 3));
