@@ -51,7 +51,10 @@ inline bool near_moved_fan(const TetMesh& mesh, const VertexStar& star, const Ve
 /// whose nearest patch point is on it pass. Voxel staircases are not tested
 /// (their samples are the steps, up to a voxel off the surface they stand
 /// for: the argmax image at 4 voxels lost 9 points of edges in range and
-/// fell to 22.8 degrees). `samples` is scratch.
+/// fell to 22.8 degrees). So are the flat faces of a box, axis-aligned too:
+/// tested, they changed nothing on the inputs with boxes (cleaver_spheres,
+/// t16, tinyBoxt) and cost the argmax image at 2 voxels a degree (25.2 ->
+/// 24.1), whose box faces meet the spheres' steps. `samples` is scratch.
 inline bool keeps_input_near(const TetMesh& mesh, const MlsModel& mls, const VertexStar& moving,
                              const VertexStar& staying, const Vec3& p, double limit, std::vector<Vec3>& samples) {
     using Interface = std::array<Label, 2>;
