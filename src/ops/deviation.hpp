@@ -39,22 +39,25 @@ inline bool near_moved_fan(const TetMesh& mesh, const VertexStar& star, const Ve
 
 /// The collapse of `moving` into `staying`, which ends at p, against the
 /// input's interfaces (the MLS model's samples, built from the input and kept
-/// for the whole run): near_moved_fan compares the vanishing vertex with the
+/// for the whole run). near_moved_fan compares the vanishing vertex with the
 /// current interface only, so collapse after collapse a detail narrower than
-/// the target erodes (a pit in cleaver_spheres' bottom face, the elephant's
-/// trunk tip at 1x), each step within the bound of the mesh it started from.
-/// Here every sample of an interface of moving's facets, inside the patch's
-/// box grown by `limit`, must end no farther than max(limit, its distance
-/// before) from that interface's patch (the facets of both stars): a sample
-/// the patch represented within the bound stays within it, one it did not
-/// gets no worse. The patch's outer border does not change, so the samples
-/// whose nearest patch point is on it pass. Voxel staircases are not tested
-/// (their samples are the steps, up to a voxel off the surface they stand
-/// for: the argmax image at 4 voxels lost 9 points of edges in range and
-/// fell to 22.8 degrees). So are the flat faces of a box, axis-aligned too:
-/// tested, they changed nothing on the inputs with boxes (cleaver_spheres,
-/// t16, tinyBoxt) and cost the argmax image at 2 voxels a degree (25.2 ->
-/// 24.1), whose box faces meet the spheres' steps. `samples` is scratch.
+/// the target eroded, each step within the bound of the mesh it started from
+/// (meshcheck's interface distance with this test: cgal_elephant 1x 1.13e-3
+/// -> 8.4e-4, octopus-low 2x 4.66e-2 -> 2.97e-2). Here every sample of an
+/// interface of moving's facets, inside the patch's box grown by `limit`,
+/// that was within `limit` of that interface's patch (the facets of both
+/// stars) must still be after the collapse. The samples farther before are
+/// not this patch's to keep (they lie on another part of the interface; a
+/// first form that held them to their distance before refused most
+/// collapses: cgal_elephant 2x, 0.771 -> 0.209 of the edges in range). The
+/// patch's outer border does not change, so the samples whose nearest patch
+/// point is on it pass. Voxel staircases are not tested (their samples are
+/// the steps, up to a voxel off the surface they stand for: tested, the
+/// argmax image at 4 voxels lost 9 points of edges in range and fell to 22.8
+/// degrees). Neither are the flat faces of a box, axis-aligned too: tested,
+/// they changed nothing on the inputs with boxes (cleaver_spheres, t16,
+/// tinyBoxt) and cost the argmax image at 2 voxels a degree (25.2 -> 24.1),
+/// whose box faces meet the spheres' steps. `samples` is scratch.
 inline bool keeps_input_near(const TetMesh& mesh, const MlsModel& mls, const VertexStar& moving,
                              const VertexStar& staying, const Vec3& p, double limit, std::vector<Vec3>& samples) {
     using Interface = std::array<Label, 2>;
@@ -84,7 +87,9 @@ inline bool keeps_input_near(const TetMesh& mesh, const MlsModel& mls, const Ver
         samples.clear();
         mls.samples_in_box({I[0], I[1]}, lo - Vec3::Constant(limit), hi + Vec3::Constant(limit), samples);
         for (const Vec3& x : samples) {
-            // The nearest facet of the patch, with every facet of it at q for s.v (the shell's facets, on both stars, once).
+            // Squared distance from x to the patch before (each star's centre
+            // where it is) or after (both at p, the shell's facets gone); the
+            // shell's facets are on both stars and counted from moving's.
             auto nearest2 = [&](bool after) {
                 double best = std::numeric_limits<double>::infinity();
                 for (const VertexStar* s : {&moving, &staying})
