@@ -268,7 +268,7 @@ CollapseFailure check_placement(OpContext& ctx, const VertexStar& moving, const 
     // must still pass near it (ops/deviation.hpp). Around p: the facets of
     // both stars but those of the shell.
     if (ctx.deviation.collapse && !moving.boundary_link.empty()) {
-        const double limit = *ctx.deviation.collapse * ctx.target(p);
+        const double limit = *ctx.deviation.collapse * ctx.size_at(p);
         auto kept_near = [&](const Vec3& x) {
             return near_moved_fan(mesh, moving, p, b, x, limit) || near_moved_fan(mesh, staying, p, a, x, limit);
         };
@@ -301,7 +301,7 @@ CollapseFailure check_placement(OpContext& ctx, const VertexStar& moving, const 
 
     // Fidelity to the input (last: the dearest test).
     if (ctx.deviation.collapse_input && ctx.mls && !moving.boundary_link.empty() &&
-        !keeps_input_near(mesh, *ctx.mls, moving, staying, p, *ctx.deviation.collapse_input * ctx.target(p),
+        !keeps_input_near(mesh, *ctx.mls, moving, staying, p, *ctx.deviation.collapse_input * ctx.size_at(p),
                           ctx.sample_scratch))
         return CollapseFailure::InputDeviation;
     return CollapseFailure::None;

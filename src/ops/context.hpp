@@ -128,8 +128,13 @@ struct CollapseLengthLimits {
 struct OpContext {
     TetMesh& mesh;
     std::vector<VertexKind>& kinds;
-    /// Target edge length at a point (the sizing field).
+    /// Target edge length at a point (the sizing field); read it through
+    /// size_at().
     std::function<double(const Vec3&)> target;
+    /// The target when it is the same everywhere (a uniform run): size_at()
+    /// then skips the call through `target` (the collapses' length tests make
+    /// hundreds of thousands of them).
+    std::optional<double> uniform_target;
     /// Tets that may be changed (labels selected by --labels); all when empty.
     std::function<bool(Label)> editable_label;
     const MlsModel* mls = nullptr;
@@ -156,7 +161,8 @@ struct OpContext {
     /// Material tets (label > 0) are the ones whose shape and size matter; the
     /// imaginary (0) and dummy (< 0) tets only have to stay valid.
     bool is_material(TetId t) const { return mesh.label(t) > 0; }
-    double target_at(const Vec3& a, const Vec3& b) const { return target(0.5 * (a + b)); }
+    double size_at(const Vec3& p) const { return uniform_target ? *uniform_target : target(p); }
+    double target_at(const Vec3& a, const Vec3& b) const { return uniform_target ? *uniform_target : target(0.5 * (a + b)); }
     /// Is ab longer than `factor` local targets?
     bool longer_than(const Vec3& a, const Vec3& b, double factor) const { return (a - b).norm() > factor * target_at(a, b); }
     /// The paper's thresholds: split above 4/3 l, collapse below 4/5 l.

@@ -163,7 +163,7 @@ std::optional<Vec3> odt_point(const OpContext& ctx, const VertexStar& star) {
         const auto c = mesh.corners(t);
         const std::optional<Vec3> center = circumcenter(c[0], c[1], c[2], c[3]);
         if (!center) return std::nullopt;
-        const double h = ctx.target((c[0] + c[1] + c[2] + c[3]) / 4.0);
+        const double h = ctx.size_at((c[0] + c[1] + c[2] + c[3]) / 4.0);
         const double w = std::abs((c[1] - c[0]).dot((c[2] - c[0]).cross(c[3] - c[0]))) / (h * h * h);
         sum += w * *center;
         weights += w;
@@ -190,7 +190,7 @@ std::optional<double> sharp_hold(const OpContext& ctx, const VertexStar& star, s
 // Whether star.v, moved from x to p, may go there under `hold` (sharp_hold):
 // x stays that near its facets at p.
 bool within_hold(const OpContext& ctx, const VertexStar& star, const Vec3& x, const Vec3& p, std::optional<double> hold) {
-    return !hold || near_moved_fan(ctx.mesh, star, p, VertexId{}, x, *hold * ctx.target(p));
+    return !hold || near_moved_fan(ctx.mesh, star, p, VertexId{}, x, *hold * ctx.size_at(p));
 }
 
 // The checked move with its back-off: accepted when the ball's minimum
@@ -232,7 +232,7 @@ constexpr double kOffModel = 0.1;
 bool off_model(const OpContext& ctx, const VertexStar& star) {
     const Vec3& x = ctx.mesh.position(star.v);
     const std::optional<Vec3> on = project_on_model(ctx, star, x);
-    return on && (*on - x).norm() > kOffModel * ctx.target(x);
+    return on && (*on - x).norm() > kOffModel * ctx.size_at(x);
 }
 
 }  // namespace

@@ -113,7 +113,7 @@ std::size_t fit_interfaces_to_samples(ops::OpContext& ctx, const InterfaceFitOpt
         for (const Vec3& s : samples) {
             // Most samples have a facet within the threshold: a ball query
             // stops at the first one; the closest point only for the others.
-            const double r = options.threshold * ctx.target(s);
+            const double r = options.threshold * ctx.size_at(s);
             if (tree.do_intersect(K::Sphere_3(point(s), r * r))) continue;
             const auto [closest, primitive] = tree.closest_point_and_primitive(point(s));
             const double d = (vec(closest) - s).norm();

@@ -601,9 +601,11 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
         summary.sizing_stats = std::make_shared<SizingStats>(s);
         target = field.function();
     }
+    std::optional<double> uniform_target;  // the same target everywhere (OpContext::size_at)
     if (!target) {
         if (!(uniform > 0)) throw Error(fmt::format("remesh: the target edge length must be positive (got {})", uniform));
         target = [uniform](const Vec3&) { return uniform; };
+        uniform_target = uniform;
     }
     summary.sizing = target;
     // Features (issue 5): creases label the imaginary tets, user polylines become tagged edges.
@@ -615,6 +617,7 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
     if (!feature_prep.corners.empty()) {
         target = graded_towards_corners(std::move(target), mesh, feature_prep.corners);
         summary.sizing = target;
+        uniform_target.reset();
     }
     if (options.protect_boundaries)
         for (auto& k : kinds)
@@ -643,6 +646,7 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
     ops::OpContext ctx{.mesh = mesh,
                        .kinds = kinds,
                        .target = target,
+                       .uniform_target = uniform_target,
                        .editable_label = {},
                        .mls = &mls,
                        .curves = &curves,
