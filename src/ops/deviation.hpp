@@ -19,7 +19,6 @@
 #include <mavr/tet_mesh.hpp>
 
 #include <algorithm>
-#include <limits>
 #include <vector>
 
 namespace mavr::ops {
@@ -87,22 +86,21 @@ inline bool keeps_input_near(const TetMesh& mesh, const MlsModel& mls, const Ver
         samples.clear();
         mls.samples_in_box({I[0], I[1]}, lo - Vec3::Constant(limit), hi + Vec3::Constant(limit), samples);
         for (const Vec3& x : samples) {
-            // Squared distance from x to the patch before (each star's centre
-            // where it is) or after (both at p, the shell's facets gone); the
+            // Is x within the limit of the patch before (each star's centre
+            // where it is) or after (both at p, the shell's facets gone)? The
             // shell's facets are on both stars and counted from moving's.
-            auto nearest2 = [&](bool after) {
-                double best = std::numeric_limits<double>::infinity();
+            auto near = [&](bool after) {
                 for (const VertexStar* s : {&moving, &staying})
                     for (const auto& f : s->boundary_link) {
                         if (f.interface != I || (s == &staying && f.has(a))) continue;
                         if (after && f.has(s == &moving ? b : a)) continue;  // vanishes with the shell
                         const Vec3& q = after ? p : mesh.position(s->v);
-                        best = std::min(best, (closest_on_triangle(x, q, mesh.position(f.edge[0]),
-                                                                   mesh.position(f.edge[1])) - x).squaredNorm());
+                        const Vec3 c = closest_on_triangle(x, q, mesh.position(f.edge[0]), mesh.position(f.edge[1]));
+                        if ((c - x).squaredNorm() <= limit2) return true;
                     }
-                return best;
+                return false;
             };
-            if (nearest2(true) > limit2 && nearest2(false) <= limit2) return false;
+            if (!near(true) && near(false)) return false;
         }
     }
     return true;
