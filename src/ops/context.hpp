@@ -162,7 +162,7 @@ struct OpContext {
     /// imaginary (0) and dummy (< 0) tets only have to stay valid.
     bool is_material(TetId t) const { return mesh.label(t) > 0; }
     double size_at(const Vec3& p) const { return uniform_target ? *uniform_target : target(p); }
-    double target_at(const Vec3& a, const Vec3& b) const { return uniform_target ? *uniform_target : target(0.5 * (a + b)); }
+    double target_at(const Vec3& a, const Vec3& b) const { return size_at(0.5 * (a + b)); }
     /// Is ab longer than `factor` local targets?
     bool longer_than(const Vec3& a, const Vec3& b, double factor) const { return (a - b).norm() > factor * target_at(a, b); }
     /// The paper's thresholds: split above 4/3 l, collapse below 4/5 l.

@@ -62,12 +62,10 @@ inline bool keeps_input_near(const TetMesh& mesh, const MlsModel& mls, const Ver
     using Interface = std::array<Label, 2>;
     const double limit2 = limit * limit;
     const VertexId a = moving.v, b = staying.v;
-    Interface done[4];
-    int num_done = 0;
-    for (const auto& first : moving.boundary_link) {
-        const Interface I = first.interface;
-        if (std::find(done, done + num_done, I) != done + num_done) continue;
-        if (num_done < 4) done[num_done++] = I;
+    const auto& link = moving.boundary_link;
+    for (auto it = link.begin(); it != link.end(); ++it) {
+        const Interface I = it->interface;  // each interface once, at its first facet
+        if (std::any_of(link.begin(), it, [&](const auto& f) { return f.interface == I; })) continue;
         if (mls.is_staircase({I[0], I[1]})) continue;  // the samples are the steps
         // The patch before (a's facets, then b's without the shell's) and its box.
         Vec3 lo = p, hi = p;

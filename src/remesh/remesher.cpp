@@ -665,7 +665,6 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
     }
     if (options.reference) {
         ctx.deviation.collapse = std::nullopt;
-        ctx.deviation.collapse_input = std::nullopt;
         // No deviation bound then holds the interfaces near the previous
         // output: their collapses keep the paper's 4/3 (CollapseLengthLimits).
         ctx.length_limits.surface = ctx.length_limits.feature;
