@@ -154,6 +154,31 @@ public:
     TetId find_edge(VertexId a, VertexId b) const;
     /// Tets incident to v (its ball), any order, each once.
     void vertex_ball(VertexId v, std::vector<TetId>& ball) const;
+    /// vertex_ball, calling visit(t) on each tet as it is reached (in `ball`
+    /// order): stops as soon as visit returns false, and then returns false
+    /// with `ball` holding the tets reached so far.
+    template <class F> bool walk_vertex_ball(VertexId v, std::vector<TetId>& ball, F&& visit) const {
+        ball.clear();
+        const TetId first = incident_tet(v);
+        if (!first.valid()) return true;
+        const std::uint32_t stamp = next_stamp();
+        tets_[first.index()].stamp = stamp;
+        ball.push_back(first);
+        if (!visit(first)) return false;
+        for (std::size_t k = 0; k < ball.size(); ++k) {
+            const TetId t = ball[k];
+            for (int i = 0; i < 4; ++i) {
+                if (vertex(t, i) == v) continue;  // that face does not contain v
+                const TetId u = neighbor(t, i);
+                const TetRecord& r = tets_[u.index()];
+                if (r.stamp == stamp) continue;
+                r.stamp = stamp;
+                ball.push_back(u);
+                if (!visit(u)) return false;
+            }
+        }
+        return true;
+    }
     /// Vertices adjacent to v (its one-ring), each once, dummy included if adjacent.
     void vertex_neighbors(VertexId v, std::vector<VertexId>& ring) const;
     /// Faces of the link of v: triangles of the ball opposite v (one per tet).

@@ -69,23 +69,7 @@ void TetMesh::edge_shell(VertexId a, VertexId b, TetId start, std::vector<TetId>
 }
 
 void TetMesh::vertex_ball(VertexId v, std::vector<TetId>& ball) const {
-    ball.clear();
-    const TetId first = incident_tet(v);
-    if (!first.valid()) return;
-    const std::uint32_t stamp = next_stamp();
-    tets_[first.index()].stamp = stamp;
-    ball.push_back(first);
-    for (std::size_t k = 0; k < ball.size(); ++k) {
-        const TetId t = ball[k];
-        for (int i = 0; i < 4; ++i) {
-            if (vertex(t, i) == v) continue;  // that face does not contain v
-            const TetId u = neighbor(t, i);
-            const TetRecord& r = tets_[u.index()];
-            if (r.stamp == stamp) continue;
-            r.stamp = stamp;
-            ball.push_back(u);
-        }
-    }
+    walk_vertex_ball(v, ball, [](TetId) { return true; });
 }
 
 TetId TetMesh::find_edge(VertexId a, VertexId b) const {

@@ -301,7 +301,7 @@ public:
             r = ops::insert_on_face(mesh_, hit.tet, hit.face, p, hit.closest, &created);
             ++out.on_faces;
         }
-        if (r == ops::InsertResult::Inverted || r == ops::InsertResult::NotManifold)
+        if (r == ops::InsertResult::Inverted)
             throw Error(fmt::format("{} cannot be inserted on the {} it lies on: every position would invert a tet", at,
                                     edge >= 0 ? "edge" : "facet"));
         if (r == ops::InsertResult::AtFallback) {

@@ -38,7 +38,7 @@ std::size_t split_critical_edges(TetMesh& mesh, const std::vector<bool>& on_boun
     });
     std::vector<VertexKind> kinds(mesh.vertex_capacity(), VertexKind::Corner);
     ops::OpContext ctx{.mesh = mesh, .kinds = kinds, .target = [](const Vec3&) { return 1.0; }, .uniform_target = 1.0, .editable_label = {},
-                       .mls = nullptr, .curves = nullptr, .quality = {}, .deviation = {}, .length_limits = {}, .tags = nullptr, .scratch = {}, .plan = {}, .sample_scratch = {}};
+                       .mls = nullptr, .curves = nullptr, .quality = {}, .deviation = {}, .length_limits = {}, .tags = nullptr, .scratch = {}, .plan = {}, .sample_scratch = {}, .patch_scratch = {}};
     std::size_t splits = 0;
     for (const auto& [a, b] : critical) {
         const TetId t = mesh.find_edge(a, b);

@@ -180,29 +180,43 @@ double test2_limit(const CollapseLengthLimits& limits, int da, int db) {
 // midpoint and both end points (similarity), else the higher-dimensional
 // vertex onto the other (inclusion; Table 1 refuses the rest later). So an
 // edge whose only passing placement would be the centroid is refused here.
-// Only edges of material tets are tested, as in check_placement. Returns
-// whether any tested placement passes.
-bool length_test_may_pass(const OpContext& ctx, const std::vector<TetId>& ball_a, int da,
-                          const std::vector<TetId>& ball_b, int db, VertexId a, VertexId b, double limit) {
-    const TetMesh& mesh = ctx.mesh;
-    const Vec3 pa = mesh.position(a), pb = mesh.position(b), mid = 0.5 * (pa + pb);
-    bool midpoint = da == db, a_onto_b = da >= db, b_onto_a = db >= da;
-    auto scan = [&](const std::vector<TetId>& ball, VertexId self, VertexId other, const Vec3& end, bool& onto) {
-        for (TetId t : ball) {
-            if (mesh.label(t) <= 0) continue;
-            for (VertexId w : mesh.vertices(t)) {
-                if (w == self || w == other) continue;
-                const Vec3& q = mesh.position(w);
-                if (midpoint && ctx.longer_than(mid, q, limit)) midpoint = false;
-                if (onto && ctx.longer_than(end, q, limit)) onto = false;
-            }
-            if (!midpoint && !onto) return;
+// Only edges of material tets are tested, as in check_placement. The test
+// runs while the balls are walked, so a refused edge stops the walk where its
+// first too long edge is seen (refusals are most of the attempts on fine
+// runs; the ball walks were their main cost).
+class LengthPrecheck {
+public:
+    LengthPrecheck(const OpContext& ctx, VertexId a, int da, VertexId b, int db, double limit)
+        : ctx_(ctx), a_(a), b_(b), pa_(ctx.mesh.position(a)), pb_(ctx.mesh.position(b)), mid_(0.5 * (pa_ + pb_)),
+          limit_(limit), midpoint_(da == db), a_onto_b_(da >= db), b_onto_a_(db >= da) {}
+
+    /// Scans tet t of the ball of `self` (a or b).
+    void scan(TetId t, VertexId self) {
+        const TetMesh& mesh = ctx_.mesh;
+        if (mesh.label(t) <= 0) return;
+        const bool self_is_a = self == a_;
+        const VertexId other = self_is_a ? b_ : a_;
+        const Vec3& end = self_is_a ? pb_ : pa_;  // self's ring sees self there (or at the midpoint)
+        bool& onto = self_is_a ? a_onto_b_ : b_onto_a_;
+        for (VertexId w : mesh.vertices(t)) {
+            if (w == self || w == other) continue;
+            const Vec3& q = mesh.position(w);
+            if (midpoint_ && ctx_.longer_than(mid_, q, limit_)) midpoint_ = false;
+            if (onto && ctx_.longer_than(end, q, limit_)) onto = false;
         }
-    };
-    if (midpoint || a_onto_b) scan(ball_a, a, b, pb, a_onto_b);  // a's ring sees a at b (or at the midpoint)
-    if (midpoint || b_onto_a) scan(ball_b, b, a, pa, b_onto_a);
-    return midpoint || a_onto_b || b_onto_a;
-}
+    }
+    /// Whether a placement the ball of `self` decides (self moved alone or
+    /// both to the midpoint) may still pass.
+    bool may_pass_moving(VertexId self) const { return midpoint_ || (self == a_ ? a_onto_b_ : b_onto_a_); }
+    bool may_pass() const { return midpoint_ || a_onto_b_ || b_onto_a_; }
+
+private:
+    const OpContext& ctx_;
+    VertexId a_, b_;
+    Vec3 pa_, pb_, mid_;
+    double limit_;
+    bool midpoint_, a_onto_b_, b_onto_a_;
+};
 
 // The quality bound of a collapse, min(worst material tet of ball(moving) +
 // ball(staying) before, acceptable): a changed tet may drop only while it
@@ -302,7 +316,7 @@ CollapseFailure check_placement(OpContext& ctx, const VertexStar& moving, const 
     // Fidelity to the input (last: the dearest test).
     if (ctx.deviation.collapse_input && ctx.mls && !moving.boundary_link.empty() &&
         !keeps_input_near(mesh, *ctx.mls, moving, staying, p, *ctx.deviation.collapse_input * ctx.size_at(p),
-                          ctx.sample_scratch))
+                          ctx.sample_scratch, ctx.patch_scratch))
         return CollapseFailure::InputDeviation;
     return CollapseFailure::None;
 }
@@ -340,24 +354,40 @@ CollapseFailure collapse_edge(OpContext& ctx, VertexId a, VertexId b, const Coll
     VertexStar* pb = &ctx.scratch[1];
     pa->v = a;
     pb->v = b;
-    // Test 2's precheck reads the balls of the vertices that may move: with
-    // different kinds only the higher-dimensional one's, walked first; the
-    // other is walked once the precheck passes (about half of the refusals
-    // are such pairs, e.g. a surface vertex next to a feature curve).
-    const double limit = test2_limit(ctx.length_limits, da, db);
-    auto length_refuses = [&] {
-        return options.check_edge_length && !length_test_may_pass(ctx, pa->ball, da, pb->ball, db, a, b, limit);
-    };
+    // Test 2's precheck, while the balls of the vertices that may move are
+    // walked: with different kinds only the higher-dimensional one's, first;
+    // the other is walked once the precheck passes (about half of the
+    // refusals are such pairs, e.g. a surface vertex next to a feature curve).
+    // The mover's walk stops once the placements its ball decides fail, the
+    // other's once every placement does; a walk stopped short is done again
+    // in full only when the precheck passes after all.
     VertexStar* mover = db > da ? pb : pa;
     VertexStar* other = mover == pa ? pb : pa;
-    mesh.vertex_ball(mover->v, mover->ball);
-    const auto shared = std::find_if(mover->ball.begin(), mover->ball.end(), [&](TetId t) { return mesh.contains(t, other->v); });
-    if (shared == mover->ball.end()) return CollapseFailure::NotAnEdge;
-    const TetId start = *shared;  // a tet of edge ab, where its shell starts
-    other->ball.clear();
-    if (da != db && length_refuses()) return CollapseFailure::EdgeTooLong;
-    mesh.vertex_ball(other->v, other->ball);
-    if (da == db && length_refuses()) return CollapseFailure::EdgeTooLong;
+    const double limit = test2_limit(ctx.length_limits, da, db);
+    LengthPrecheck length(ctx, a, da, b, db, limit);
+    const bool precheck = options.check_edge_length;
+    TetId start;  // a tet of edge ab, where its shell starts: the first of the mover's ball
+    const bool mover_complete = mesh.walk_vertex_ball(mover->v, mover->ball, [&](TetId t) {
+        if (!start.valid() && mesh.contains(t, other->v)) start = t;
+        if (!precheck) return true;
+        length.scan(t, mover->v);
+        return length.may_pass_moving(mover->v);
+    });
+    auto refused = [&] { return start.valid() || mesh.find_edge(a, b).valid() ? CollapseFailure::EdgeTooLong : CollapseFailure::NotAnEdge; };
+    if (precheck && !length.may_pass()) return refused();
+    const bool other_complete = mesh.walk_vertex_ball(other->v, other->ball, [&](TetId t) {
+        if (!precheck || da != db) return true;
+        length.scan(t, other->v);
+        return length.may_pass();
+    });
+    if (precheck && !length.may_pass()) return refused();
+    if (!mover_complete) mesh.vertex_ball(mover->v, mover->ball);
+    if (!other_complete) mesh.vertex_ball(other->v, other->ball);
+    if (!start.valid()) {
+        const auto shared = std::find_if(mover->ball.begin(), mover->ball.end(), [&](TetId t) { return mesh.contains(t, other->v); });
+        if (shared == mover->ball.end()) return CollapseFailure::NotAnEdge;
+        start = *shared;
+    }
     complete_star(mesh, *pa, ctx.tags);
     complete_star(mesh, *pb, ctx.tags);
     CollapseKind kind = collapse_kind(mesh, *pa, ctx.kind(a), *pb, ctx.kind(b));

@@ -4,6 +4,7 @@
 #pragma once
 
 #include "ops/cavity.hpp"
+#include "ops/deviation.hpp"
 #include "remesh/feature_complex.hpp"
 
 #include <mavr/tet_mesh.hpp>
@@ -151,6 +152,7 @@ struct OpContext {
     CavityPlan plan;
     /// Scratch of the fidelity tests (input samples near an operation).
     std::vector<Vec3> sample_scratch;
+    std::vector<PatchFacet> patch_scratch;
 
     VertexKind kind(VertexId v) const { return kinds[v.index()]; }
     void set_kind(VertexId v, VertexKind k) {

@@ -36,6 +36,13 @@ inline bool near_moved_fan(const TetMesh& mesh, const VertexStar& star, const Ve
     return false;
 }
 
+/// One facet of the patch keeps_input_near measures against.
+struct PatchFacet {
+    bool after;             ///< a facet of the patch after the collapse (else before)
+    Vec3 q, e0, e1;         ///< its corners: the star's centre (or p) and its link edge
+    Vec3 lo, hi;            ///< its box, grown by the limit
+};
+
 /// The collapse of `moving` into `staying`, which ends at p, against the
 /// input's interfaces (the MLS model's samples, built from the input and kept
 /// for the whole run). near_moved_fan compares the vanishing vertex with the
@@ -56,9 +63,11 @@ inline bool near_moved_fan(const TetMesh& mesh, const VertexStar& star, const Ve
 /// degrees). Neither are the flat faces of a box, axis-aligned too: tested,
 /// they changed nothing on the inputs with boxes (cleaver_spheres, t16,
 /// tinyBoxt) and cost the argmax image at 2 voxels a degree (25.2 -> 24.1),
-/// whose box faces meet the spheres' steps. `samples` is scratch.
+/// whose box faces meet the spheres' steps. `samples` and `patch` are scratch.
+
 inline bool keeps_input_near(const TetMesh& mesh, const MlsModel& mls, const VertexStar& moving,
-                             const VertexStar& staying, const Vec3& p, double limit, std::vector<Vec3>& samples) {
+                             const VertexStar& staying, const Vec3& p, double limit, std::vector<Vec3>& samples,
+                             std::vector<PatchFacet>& patch) {
     using Interface = std::array<Label, 2>;
     const double limit2 = limit * limit;
     const VertexId a = moving.v, b = staying.v;
@@ -83,19 +92,32 @@ inline bool keeps_input_near(const TetMesh& mesh, const MlsModel& mls, const Ver
         }
         samples.clear();
         mls.samples_in_box({I[0], I[1]}, lo - Vec3::Constant(limit), hi + Vec3::Constant(limit), samples);
+        if (samples.empty()) continue;
+        // The patch's facets before and after, each with its box grown by the
+        // limit (a sample outside it is farther: no closest point needed).
+        // The shell's facets are on both stars and counted from moving's.
+        patch.clear();
+        const double pad = limit * (1.0 + 1e-9);  // (the closest point's rounding)
+        for (const VertexStar* s : {&moving, &staying})
+            for (const auto& f : s->boundary_link) {
+                if (f.interface != I || (s == &staying && f.has(a))) continue;
+                const bool vanishes = f.has(s == &moving ? b : a);  // with the shell
+                const Vec3 &e0 = mesh.position(f.edge[0]), &e1 = mesh.position(f.edge[1]);
+                for (const bool after : {false, true}) {
+                    if (after && vanishes) continue;
+                    const Vec3& q = after ? p : mesh.position(s->v);
+                    patch.push_back({after, q, e0, e1, q.cwiseMin(e0).cwiseMin(e1) - Vec3::Constant(pad),
+                                     q.cwiseMax(e0).cwiseMax(e1) + Vec3::Constant(pad)});
+                }
+            }
         for (const Vec3& x : samples) {
             // Is x within the limit of the patch before (each star's centre
-            // where it is) or after (both at p, the shell's facets gone)? The
-            // shell's facets are on both stars and counted from moving's.
+            // where it is) or after (both at p, the shell's facets gone)?
             auto near = [&](bool after) {
-                for (const VertexStar* s : {&moving, &staying})
-                    for (const auto& f : s->boundary_link) {
-                        if (f.interface != I || (s == &staying && f.has(a))) continue;
-                        if (after && f.has(s == &moving ? b : a)) continue;  // vanishes with the shell
-                        const Vec3& q = after ? p : mesh.position(s->v);
-                        const Vec3 c = closest_on_triangle(x, q, mesh.position(f.edge[0]), mesh.position(f.edge[1]));
-                        if ((c - x).squaredNorm() <= limit2) return true;
-                    }
+                for (const PatchFacet& f : patch) {
+                    if (f.after != after || (x.array() < f.lo.array()).any() || (x.array() > f.hi.array()).any()) continue;
+                    if ((closest_on_triangle(x, f.q, f.e0, f.e1) - x).squaredNorm() <= limit2) return true;
+                }
                 return false;
             };
             if (!near(true) && near(false)) return false;

@@ -4,6 +4,7 @@
 
 #include <mavr/predicates.hpp>
 
+#include <algorithm>
 #include <vector>
 
 namespace mavr::ops {
@@ -21,6 +22,39 @@ bool plan_subdivision(const TetMesh& mesh, const std::vector<TetId>& around, std
                 return false;
             plan.new_tets.push_back({v, mesh.label(t)});
         }
+    // The gluing, from the old adjacency. New tet (t, s) is t with s -> p, at
+    // index k * |simplex| + j (t = around[k], s = simplex[j]); its face i,
+    // opposite t's vertex w:
+    //   w = s            t's face without s: glued to t's outer neighbour;
+    //   w = s' in simplex p and the rest of t: glued to (t, s') at s's slot;
+    //   w off the simplex t's face through the whole simplex: the neighbour u
+    //                    across it is in `around`, glued to (u, s) there.
+    const std::size_t n = simplex.size(), m = around.size();
+    auto index_of = [&](std::size_t k, TetId u) {  // an edge shell's neighbours are next to t in it
+        for (const std::size_t c : {(k + 1) % m, (k + m - 1) % m})
+            if (around[c] == u) return c;
+        return static_cast<std::size_t>(std::find(around.begin(), around.end(), u) - around.begin());
+    };
+    plan.links.resize(plan.new_tets.size());
+    for (std::size_t k = 0; k < m; ++k) {
+        const TetId t = around[k];
+        std::array<int, 4> slot{-1, -1, -1, -1};  // the simplex index of each of t's vertices, -1 off it
+        for (std::size_t j = 0; j < n; ++j) slot[mesh.local_index(t, simplex[j])] = static_cast<int>(j);
+        for (int i = 0; i < 4; ++i) {
+            const TetId u = mesh.neighbor(t, i);
+            const int face = mesh.mirror_face(t, i);
+            const std::size_t ku = slot[i] < 0 ? index_of(k, u) : m;
+            for (std::size_t j = 0; j < n; ++j) {
+                CavityPlan::Link& link = plan.links[k * n + j][i];
+                if (slot[i] == static_cast<int>(j))
+                    link = {false, u.value, face};
+                else if (slot[i] >= 0)
+                    link = {true, static_cast<std::uint32_t>(k * n + slot[i]), mesh.local_index(t, simplex[j])};
+                else
+                    link = {true, static_cast<std::uint32_t>(ku * n + j), face};
+            }
+        }
+    }
     return true;
 }
 
@@ -43,10 +77,6 @@ InsertResult subdivide(TetMesh& mesh, const std::vector<TetId>& around, const st
             mesh.remove_vertex(p);
             return InsertResult::Inverted;
         }
-    }
-    if (!plan_cavity(mesh, plan)) {
-        mesh.remove_vertex(p);
-        return InsertResult::NotManifold;
     }
     apply_cavity(mesh, plan);
     if (created) *created = p;

@@ -9,8 +9,9 @@
 // The vertex goes exactly at the requested point when every non-dummy tet of
 // the result is positively oriented (exact orient3d, include/mavr/predicates.hpp);
 // otherwise half-way to the fallback (the point's projection onto the
-// simplex), else at the fallback, each checked the same way. The edit goes through plan_cavity/apply_cavity, so
-// the mesh is untouched when neither position works.
+// simplex), else at the fallback, each checked the same way. The edit is
+// planned in full (CavityPlan) before apply_cavity, so the mesh is untouched
+// when neither position works.
 #pragma once
 
 #include "features/edge_tags.hpp"
@@ -23,14 +24,18 @@
 
 namespace mavr::ops {
 
-enum class InsertResult { AtPoint, AtFallback, Inverted, NotManifold };
+enum class InsertResult { AtPoint, AtFallback, Inverted };
 
 /// The stellar subdivision of `simplex` (an edge or a face: 2 or 3 vertices)
 /// by the vertex p (already at its position) in `around`, the tets containing
 /// the simplex: each tet gives one tet per simplex vertex, with p in that
 /// vertex's place (vertex order, hence orientation, kept). Fills `plan`'s old
-/// and new tets; false when a non-dummy new tet is not positively oriented
-/// (exact). The caller then runs plan_cavity / apply_cavity. Also split_edge's.
+/// and new tets and their gluing; false when a non-dummy new tet is not
+/// positively oriented (exact). The gluing of a stellar subdivision follows
+/// from the old adjacency, so it is written directly instead of found by
+/// plan_cavity's face matching (a sort: 7% of a fine run's time when every
+/// split went through it); the tests check that both agree. The caller then
+/// runs apply_cavity. Also split_edge's.
 bool plan_subdivision(const TetMesh& mesh, const std::vector<TetId>& around, std::span<const VertexId> simplex,
                       VertexId p, CavityPlan& plan);
 

@@ -70,10 +70,6 @@ SplitFailure split_edge(OpContext& ctx, VertexId a, VertexId b, TetId start, con
         mesh.remove_vertex(mv);
         return SplitFailure::InvertedTet;
     }
-    if (!plan_cavity(mesh, plan)) {
-        mesh.remove_vertex(mv);
-        return SplitFailure::NotManifold;
-    }
     apply_cavity(mesh, plan);
     if (tag != 0) ctx.tags->split(a, b, mv);
     build_star(mesh, mv, ctx.scratch[0], ctx.tags);

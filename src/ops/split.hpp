@@ -10,7 +10,7 @@
 
 namespace mavr::ops {
 
-enum class SplitFailure { None, DummyEdge, NotMaterial, NotEditable, ProtectedBoundary, InvertedTet, NotManifold };
+enum class SplitFailure { None, DummyEdge, NotMaterial, NotEditable, ProtectedBoundary, InvertedTet };
 
 struct SplitOptions {
     bool protect_boundaries = false;  ///< refuse to split boundary edges

@@ -657,7 +657,8 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
                        .tags = feature_prep.tags.empty() ? nullptr : &feature_prep.tags,
                        .scratch = {},
                        .plan = {},
-                       .sample_scratch = {}};
+                       .sample_scratch = {},
+                       .patch_scratch = {}};
     // (DeviationBounds says why: voxel staircases, session steps)
     if (mls.projection() == Projection::Pss || options.reference) {
         ctx.deviation.move = std::nullopt;

@@ -8,6 +8,7 @@
 #include "ops/collapse.hpp"
 #include "ops/deviation.hpp"
 #include "ops/flip.hpp"
+#include "ops/insert_point.hpp"
 #include "ops/smooth.hpp"
 #include "ops/split.hpp"
 #include "remesh/feature_complex.hpp"
@@ -124,6 +125,53 @@ TEST(Split, VolumeAndBoundaryEdgesKeepTopology) {
         EXPECT_LT((f.mesh.position(m) - 0.5 * (p + q)).norm(), 1e-15);
         EXPECT_EQ(f.material_tets(), before + material);  // each material tet of the shell is halved
     }
+}
+
+TEST(Split, SubdivisionGluingIsTheOneFaceMatchingFinds) {
+    // plan_subdivision writes the gluing of a stellar subdivision from the old
+    // adjacency; plan_cavity finds it by matching the faces. Every edge and
+    // every face of a random three-material grid (dummy tets included).
+    std::mt19937 rng(7);
+    std::vector<Label> labels(27);
+    for (auto& l : labels) l = static_cast<Label>(rng() % 3 + 1);
+    Fixture f(cube_grid(3, [&](int i, int j, int k) { return labels[i + 3 * (j + 3 * k)]; }));
+    auto same_as_matching = [&](const std::vector<TetId>& around, const std::vector<VertexId>& simplex, const Vec3& at) {
+        const VertexId p = f.mesh.add_vertex(at);
+        ops::CavityPlan direct, matched;
+        bool ok = ops::plan_subdivision(f.mesh, around, simplex, p, direct);
+        if (ok) {
+            matched = direct;
+            ok = ops::plan_cavity(f.mesh, matched) && direct.links.size() == matched.links.size();
+            for (std::size_t k = 0; ok && k < direct.links.size(); ++k)
+                for (int i = 0; i < 4; ++i) {
+                    const auto &x = direct.links[k][i], &y = matched.links[k][i];
+                    ok = ok && x.to_new == y.to_new && x.tet == y.tet && x.face == y.face;
+                }
+        }
+        f.mesh.remove_vertex(p);
+        return ok;
+    };
+    std::size_t edges = 0, faces = 0;
+    f.mesh.for_each_edge([&](TetId t, VertexId a, VertexId b) {
+        if (f.mesh.is_dummy(a) || f.mesh.is_dummy(b)) return;
+        std::vector<TetId> shell;
+        f.mesh.edge_shell(a, b, t, shell);
+        EXPECT_TRUE(same_as_matching(shell, {a, b}, 0.5 * (f.mesh.position(a) + f.mesh.position(b))));
+        ++edges;
+    });
+    f.mesh.for_each_face([&](TetId t, int i) {
+        std::vector<VertexId> simplex;
+        Vec3 centroid = Vec3::Zero();
+        for (int k : kTetFace[i]) {
+            simplex.push_back(f.mesh.vertex(t, k));
+            centroid += f.mesh.position(simplex.back()) / 3.0;
+        }
+        if (std::any_of(simplex.begin(), simplex.end(), [&](VertexId v) { return f.mesh.is_dummy(v); })) return;
+        EXPECT_TRUE(same_as_matching({t, f.mesh.neighbor(t, i)}, simplex, centroid));
+        ++faces;
+    });
+    EXPECT_GT(edges, 100u);
+    EXPECT_GT(faces, 200u);
 }
 
 TEST(Split, NewVertexTakesTheKindOfTheEdge) {
