@@ -81,15 +81,20 @@ Triangle tet_face(const std::array<std::uint32_t, 4>& tet, int i) {
 }
 
 /// All faces of `tets`, sorted so that the copies of one face are adjacent.
+/// Sorts face records by key (then tet): equal faces become runs.
+void sort_census(std::vector<FaceRecord>& faces) {
+    std::sort(faces.begin(), faces.end(), [](const FaceRecord& a, const FaceRecord& b) {
+        return a.key != b.key ? a.key < b.key : a.tet < b.tet;
+    });
+}
+
 std::vector<FaceRecord> face_census(std::span<const std::array<std::uint32_t, 4>> tets) {
     std::vector<FaceRecord> faces;
     faces.reserve(4 * tets.size());
     for (std::size_t t = 0; t < tets.size(); ++t)
         for (int i = 0; i < 4; ++i)
             faces.push_back({sorted(tet_face(tets[t], i)), static_cast<std::uint32_t>(t), static_cast<std::uint8_t>(i)});
-    std::sort(faces.begin(), faces.end(), [](const FaceRecord& a, const FaceRecord& b) {
-        return a.key != b.key ? a.key < b.key : a.tet < b.tet;
-    });
+    sort_census(faces);
     return faces;
 }
 
@@ -107,6 +112,7 @@ template <class F> void for_each_face_group(const std::vector<FaceRecord>& faces
 
 struct Boundary {
     std::vector<Triangle> facets;                     ///< oriented outwards
+    std::vector<FaceRecord> facet_records;            ///< each facet's record in the census (same order)
     std::vector<std::array<std::uint32_t, 2>> glued;  ///< pairs of tets sharing a face
 };
 
@@ -127,6 +133,7 @@ std::optional<Boundary> outer_boundary(const MeshData& mesh, std::string& proble
             Triangle f = tet_face(mesh.tets[r.tet], r.face);
             if (tet_orientation(mesh, mesh.tets[r.tet]) < 0) std::swap(f[1], f[2]);
             b.facets.push_back(f);
+            b.facet_records.push_back(r);
         } else if (problem.empty()) {
             problem = fmt::format("the face ({}, {}, {}) is shared by {} tets", r.key[0] + 1, r.key[1] + 1,
                                   r.key[2] + 1, count);
@@ -671,10 +678,22 @@ std::optional<Layer> extract_layer(const TetgenMesh& out, const MeshData& mesh,
 /// The merged complex conforms and is closed by the inflated hull: no face has
 /// three tets, faces with one tet are exactly the hull's, and the tet across
 /// each input boundary facet lies on its outer side. Empty when all holds.
-std::string check_layer(const MeshData& mesh, const Layer& layer) {
-    std::vector<std::array<std::uint32_t, 4>> all = mesh.tets;
-    all.insert(all.end(), layer.tets.begin(), layer.tets.end());
-    const auto faces = face_census(all);
+/// The faces of the layer's tets and the input's boundary facets are all it
+/// takes (the input's other faces have their two input tets, outer_boundary
+/// checked; a layer face on one of them is left alone here, so it is
+/// reported as not on the hull): a fifth of the census of all the tets.
+std::string check_layer(const MeshData& mesh, const Boundary& boundary, const Layer& layer) {
+    const auto input_tets = static_cast<std::uint32_t>(mesh.tets.size());
+    std::vector<FaceRecord> faces = boundary.facet_records;
+    faces.reserve(faces.size() + 4 * layer.tets.size());
+    for (std::size_t t = 0; t < layer.tets.size(); ++t)
+        for (int i = 0; i < 4; ++i)
+            faces.push_back({sorted(tet_face(layer.tets[t], i)), input_tets + static_cast<std::uint32_t>(t),
+                             static_cast<std::uint8_t>(i)});
+    sort_census(faces);
+    auto tet = [&](std::uint32_t t) -> const std::array<std::uint32_t, 4>& {
+        return t < input_tets ? mesh.tets[t] : layer.tets[t - input_tets];
+    };
     std::vector<Triangle> hull_keys;
     for (const auto& f : layer.hull) hull_keys.push_back(sorted(f));
     std::sort(hull_keys.begin(), hull_keys.end());
@@ -682,7 +701,6 @@ std::string check_layer(const MeshData& mesh, const Layer& layer) {
         return v < mesh.points.size() ? mesh.points[v] : layer.new_points[v - mesh.points.size()];
     };
 
-    const auto input_tets = mesh.tets.size();
     std::string problem;
     std::size_t open_faces = 0;
     for_each_face_group(faces, [&](std::size_t first, std::size_t count) {
@@ -698,9 +716,9 @@ std::string check_layer(const MeshData& mesh, const Layer& layer) {
                 problem = "the layer has a boundary face that is not on the inflated hull";
         } else if (const FaceRecord& b = faces[first + 1]; a.tet < input_tets && b.tet >= input_tets) {
             // an input boundary facet: the two tets' far vertices on opposite sides
-            const Triangle f = tet_face(all[a.tet], a.face);
-            const int inner = orient3d(position(f[0]), position(f[1]), position(f[2]), position(all[a.tet][a.face]));
-            const int outer = orient3d(position(f[0]), position(f[1]), position(f[2]), position(all[b.tet][b.face]));
+            const Triangle f = tet_face(tet(a.tet), a.face);
+            const int inner = orient3d(position(f[0]), position(f[1]), position(f[2]), position(tet(a.tet)[a.face]));
+            const int outer = orient3d(position(f[0]), position(f[1]), position(f[2]), position(tet(b.tet)[b.face]));
             if (inner != 0 && inner == outer) problem = "a layer tet overlaps an input tet";
         }
     });
@@ -766,7 +784,7 @@ struct Attempt {
 
 /// Tetrahedralizes the space between the input's boundary and the shell,
 /// carving the material away, and checks the result.
-Attempt tetrahedralize_layer(const MeshData& mesh, const BoundaryPlc& input, const Shell& shell) {
+Attempt tetrahedralize_layer(const MeshData& mesh, const Boundary& boundary, const BoundaryPlc& input, const Shell& shell) {
     const auto nb = static_cast<std::uint32_t>(input.points.size());
     std::vector<Vec3> points = input.points;
     points.insert(points.end(), shell.points.begin(), shell.points.end());
@@ -799,7 +817,7 @@ Attempt tetrahedralize_layer(const MeshData& mesh, const BoundaryPlc& input, con
     }
     attempt.layer = extract_layer(std::get<TetgenMesh>(run), mesh, input.vertices, shell.facets, points, attempt.problem);
     if (attempt.layer) {
-        attempt.problem = check_layer(mesh, *attempt.layer);
+        attempt.problem = check_layer(mesh, boundary, *attempt.layer);
         if (!attempt.problem.empty()) attempt.layer.reset();
     }
     return attempt;
@@ -839,7 +857,7 @@ ImaginaryLayerResult add_imaginary_layer(MeshData& mesh, const ImaginaryLayerOpt
 
     const Shell surface = inflated_hull_surface(*hull, input.points, distance);
     std::string shell_note;
-    auto attempt = tetrahedralize_layer(mesh, input, surface);
+    auto attempt = tetrahedralize_layer(mesh, *boundary, input, surface);
     if (!attempt.layer) {
         // Whose fault? The input's if its boundary self-intersects; else the
         // inflated surface may fold: its convex hull cannot.
@@ -847,7 +865,7 @@ ImaginaryLayerResult add_imaginary_layer(MeshData& mesh, const ImaginaryLayerOpt
             return not_built(fmt::format("the input boundary self-intersects ({}; {})", found, attempt.problem));
         const auto convex = inflated_convex_shell(surface, problem);
         if (!convex) return not_built(problem);
-        auto second = tetrahedralize_layer(mesh, input, *convex);
+        auto second = tetrahedralize_layer(mesh, *boundary, input, *convex);
         if (!second.layer)
             return not_built(fmt::format("no layer could be fitted around the input (inflated hull surface: {}; "
                                          "its convex hull: {})",
