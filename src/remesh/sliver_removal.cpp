@@ -53,7 +53,12 @@ bool try_flips(OpContext& ctx, TetId t, bool boundary_flips) {
 }
 
 // Needles and wedges: collapse the shortest edge when it is much shorter than
-// the longest one.
+// the longest one and short for its target (4/5 l). Without the second test,
+// a graded mesh's tets where the small boundary edges meet the long interior
+// ones passed for needles: their boundary edges were collapsed without test
+// 2, leaving boundary edges of 2.4 l_B and facets off the interface
+// (cgal_sphere graded l_V = 8 l_B: interface distance 1.04e-2 -> 8.1e-3,
+// the uniform run's 8.3e-3).
 bool try_collapse(OpContext& ctx, TetId t) {
     TetMesh& mesh = ctx.mesh;
     double shortest = 1e300, longest = 0;
@@ -64,8 +69,9 @@ bool try_collapse(OpContext& ctx, TetId t) {
         if (l < shortest) { shortest = l; best = e; }
     }
     if (shortest * 3.0 > longest) return false;
-    return ops::collapse_edge(ctx, mesh.vertex(t, kTetEdge[best][0]), mesh.vertex(t, kTetEdge[best][1]),
-                              {.check_edge_length = false}) == ops::CollapseFailure::None;
+    const VertexId a = mesh.vertex(t, kTetEdge[best][0]), b = mesh.vertex(t, kTetEdge[best][1]);
+    if (!ctx.too_short(mesh.position(a), mesh.position(b))) return false;
+    return ops::collapse_edge(ctx, a, b, {.check_edge_length = false}) == ops::CollapseFailure::None;
 }
 
 // Caps and wedges on a long interior edge (smoothing can stretch an edge

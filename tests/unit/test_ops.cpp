@@ -1101,6 +1101,25 @@ TEST(SliverRemoval, RaisesTheWorstTetAndCountsWhatRemains) {
     EXPECT_GT(stats.rounds, 0);
 }
 
+TEST(SliverRemoval, NeedlesAreTetsWithAnEdgeShortForTheTarget) {
+    // The grid squashed to 0.3 in z: tets whose shortest edge (0.3) is under a
+    // third of their longest (1.4) and flat. With the target 1, that edge is
+    // short: a needle, collapsed; with the target 0.3 it is not (a graded
+    // mesh's boundary edges next to its long interior ones look the same):
+    // no collapse, whatever else sliver removal does.
+    for (const double target : {1.0, 0.3}) {
+        MeshData grid = cube_grid(4, [](int, int, int) { return 1; });
+        for (auto& p : grid.points) p.z() *= 0.3;
+        Fixture f(grid, target);
+        const SliverStats stats = remove_slivers(f.ctx, 30.0);
+        f.expect_valid_and_same_topology();
+        if (target == 1.0)
+            EXPECT_GT(stats.collapses, 0u);
+        else
+            EXPECT_EQ(stats.collapses, 0u);
+    }
+}
+
 TEST(SliverRemoval, FeatureVerticesSlideAlongTheirCurve) {
     // Three materials meet along the line x = y = 2 (a 1-junction); its
     // vertex at z = 2 pushed along the line to z = 2.35 squeezes the tets
