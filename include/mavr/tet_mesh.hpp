@@ -166,10 +166,13 @@ public:
         ball.push_back(first);
         if (!visit(first)) return false;
         for (std::size_t k = 0; k < ball.size(); ++k) {
-            const TetId t = ball[k];
+            const TetRecord& rt = tets_[ball[k].index()];
+            // The neighbours' records are random accesses: requested together
+            // before any is read, their cache misses overlap.
+            for (int i = 0; i < 4; ++i) __builtin_prefetch(&tets_[rt.adjacency[i] >> 2]);
             for (int i = 0; i < 4; ++i) {
-                if (vertex(t, i) == v) continue;  // that face does not contain v
-                const TetId u = neighbor(t, i);
+                if (rt.vertices[i] == v) continue;  // that face does not contain v
+                const TetId u(rt.adjacency[i] >> 2);
                 const TetRecord& r = tets_[u.index()];
                 if (r.stamp == stamp) continue;
                 r.stamp = stamp;

@@ -84,6 +84,7 @@ TetId TetMesh::find_edge(VertexId a, VertexId b) const {
     for (std::size_t k = 0; k < queue.size(); ++k) {
         const TetId t = queue[k];
         if (contains(t, b)) return t;
+        for (int i = 0; i < 4; ++i) __builtin_prefetch(&tets_[neighbor(t, i).index()]);  // (walk_vertex_ball says why)
         for (int i = 0; i < 4; ++i) {
             if (vertex(t, i) == a) continue;
             const TetId u = neighbor(t, i);
