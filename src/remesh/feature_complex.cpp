@@ -20,10 +20,11 @@ void build_star(const TetMesh& mesh, VertexId v, VertexStar& star, const EdgeTag
 
 void complete_star(const TetMesh& mesh, VertexStar& star, const EdgeTags* tags) {
     const VertexId v = star.v;
-    star.labels.clear();
-    for (TetId t : star.ball) star.labels.push_back(mesh.label(t));
+    star.labels.clear();  // S(v): the few distinct labels of the ball, sorted
+    for (TetId t : star.ball)
+        if (const Label l = mesh.label(t); std::find(star.labels.begin(), star.labels.end(), l) == star.labels.end())
+            star.labels.push_back(l);
     std::sort(star.labels.begin(), star.labels.end());
-    star.labels.erase(std::unique(star.labels.begin(), star.labels.end()), star.labels.end());
     star.too_many_labels = star.labels.size() > 32;
 
     star.neighbors.clear();
