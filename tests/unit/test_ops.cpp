@@ -568,13 +568,17 @@ TEST(Collapse, DetailOfTheInputIsNotErodedStepByStep) {
 }
 
 TEST(Collapse, VerticesWithoutAnEdgeAreRefusedAndNothingChanges) {
-    Fixture f(cube_grid(4, [](int, int, int) { return 1; }), 10.0);
-    const VertexId a = vertex_at(f.mesh, Vec3(1, 1, 1)), b = vertex_at(f.mesh, Vec3(3, 3, 3));
-    ASSERT_FALSE(f.mesh.find_edge(a, b).valid());
-    const std::size_t tets = f.mesh.num_tets();
-    EXPECT_EQ(ops::collapse_edge(f.ctx, a, b), ops::CollapseFailure::NotAnEdge);
-    EXPECT_EQ(f.mesh.num_tets(), tets);
-    f.expect_valid_and_same_topology();
+    // With the target 0.5 every placement makes edges too long, so test 2's
+    // precheck stops the ball walk early: still "not an edge".
+    for (const double target : {10.0, 0.5}) {
+        Fixture f(cube_grid(4, [](int, int, int) { return 1; }), target);
+        const VertexId a = vertex_at(f.mesh, Vec3(1, 1, 1)), b = vertex_at(f.mesh, Vec3(3, 3, 3));
+        ASSERT_FALSE(f.mesh.find_edge(a, b).valid());
+        const std::size_t tets = f.mesh.num_tets();
+        EXPECT_EQ(ops::collapse_edge(f.ctx, a, b), ops::CollapseFailure::NotAnEdge) << "target " << target;
+        EXPECT_EQ(f.mesh.num_tets(), tets);
+        f.expect_valid_and_same_topology();
+    }
 }
 
 TEST(Collapse, InclusionIsDecidedTheSameFromEitherEnd) {
