@@ -64,7 +64,6 @@ struct PatchFacet {
 /// they changed nothing on the inputs with boxes (cleaver_spheres, t16,
 /// tinyBoxt) and cost the argmax image at 2 voxels a degree (25.2 -> 24.1),
 /// whose box faces meet the spheres' steps. `samples` and `patch` are scratch.
-
 inline bool keeps_input_near(const TetMesh& mesh, const MlsModel& mls, const VertexStar& moving,
                              const VertexStar& staying, const Vec3& p, double limit, std::vector<Vec3>& samples,
                              std::vector<PatchFacet>& patch) {
@@ -76,28 +75,15 @@ inline bool keeps_input_near(const TetMesh& mesh, const MlsModel& mls, const Ver
         const Interface I = it->interface;  // each interface once, at its first facet
         if (std::any_of(link.begin(), it, [&](const auto& f) { return f.interface == I; })) continue;
         if (mls.is_staircase({I[0], I[1]})) continue;  // the samples are the steps
-        // The patch before (a's facets, then b's without the shell's) and its box.
-        Vec3 lo = p, hi = p;
-        auto grow = [&](const Vec3& q) {
-            lo = lo.cwiseMin(q);
-            hi = hi.cwiseMax(q);
-        };
-        for (const VertexStar* s : {&moving, &staying}) {
-            grow(mesh.position(s->v));
-            for (const auto& f : s->boundary_link)
-                if (f.interface == I) {
-                    grow(mesh.position(f.edge[0]));
-                    grow(mesh.position(f.edge[1]));
-                }
-        }
-        samples.clear();
-        mls.samples_in_box({I[0], I[1]}, lo - Vec3::Constant(limit), hi + Vec3::Constant(limit), samples);
-        if (samples.empty()) continue;
-        // The patch's facets before and after, each with its box grown by the
-        // limit (a sample outside it is farther: no closest point needed).
-        // The shell's facets are on both stars and counted from moving's.
+        // The patch's facets before (each star's centre where it is) and after
+        // (both at p, the shell's facets gone), each with its box grown by the
+        // limit: a sample outside every before-box is not near the patch, so
+        // it cannot be refused, and the samples are those of the boxes'
+        // union; a sample outside a facet's box needs no closest point. The
+        // shell's facets are on both stars and counted from moving's.
         patch.clear();
         const double pad = limit * (1.0 + 1e-9);  // (the closest point's rounding)
+        Vec3 lo = p, hi = p;
         for (const VertexStar* s : {&moving, &staying})
             for (const auto& f : s->boundary_link) {
                 if (f.interface != I || (s == &staying && f.has(a))) continue;
@@ -106,13 +92,16 @@ inline bool keeps_input_near(const TetMesh& mesh, const MlsModel& mls, const Ver
                 for (const bool after : {false, true}) {
                     if (after && vanishes) continue;
                     const Vec3& q = after ? p : mesh.position(s->v);
-                    patch.push_back({after, q, e0, e1, q.cwiseMin(e0).cwiseMin(e1) - Vec3::Constant(pad),
-                                     q.cwiseMax(e0).cwiseMax(e1) + Vec3::Constant(pad)});
+                    const PatchFacet& added = patch.emplace_back(PatchFacet{after, q, e0, e1,
+                        q.cwiseMin(e0).cwiseMin(e1) - Vec3::Constant(pad), q.cwiseMax(e0).cwiseMax(e1) + Vec3::Constant(pad)});
+                    lo = lo.cwiseMin(added.lo);
+                    hi = hi.cwiseMax(added.hi);
                 }
             }
+        samples.clear();
+        mls.samples_in_box({I[0], I[1]}, lo, hi, samples);
         for (const Vec3& x : samples) {
-            // Is x within the limit of the patch before (each star's centre
-            // where it is) or after (both at p, the shell's facets gone)?
+            // Is x within the limit of the patch before, or after?
             auto near = [&](bool after) {
                 for (const PatchFacet& f : patch) {
                     if (f.after != after || (x.array() < f.lo.array()).any() || (x.array() > f.hi.array()).any()) continue;

@@ -80,14 +80,14 @@ Triangle tet_face(const std::array<std::uint32_t, 4>& tet, int i) {
     return {tet[kTetFace[i][0]], tet[kTetFace[i][1]], tet[kTetFace[i][2]]};
 }
 
-/// All faces of `tets`, sorted so that the copies of one face are adjacent.
-/// Sorts face records by key (then tet): equal faces become runs.
+/// Sorts face records by key (then tet): the copies of one face become a run.
 void sort_census(std::vector<FaceRecord>& faces) {
     std::sort(faces.begin(), faces.end(), [](const FaceRecord& a, const FaceRecord& b) {
         return a.key != b.key ? a.key < b.key : a.tet < b.tet;
     });
 }
 
+/// All faces of `tets`, sorted so that the copies of one face are adjacent.
 std::vector<FaceRecord> face_census(std::span<const std::array<std::uint32_t, 4>> tets) {
     std::vector<FaceRecord> faces;
     faces.reserve(4 * tets.size());
