@@ -1,7 +1,21 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-set(MAVR_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" CACHE PATH "the project's shared/ folder (data, tools)")
+# The shared data and tools: the folder next to the checkout, or wherever the
+# MAVR_SHARED_DIR environment variable points (a clone elsewhere). Tests that
+# need them skip, with a reason, when they are missing.
+if(DEFINED ENV{MAVR_SHARED_DIR})
+  set(_mavr_shared_default "$ENV{MAVR_SHARED_DIR}")
+else()
+  set(_mavr_shared_default "${CMAKE_SOURCE_DIR}/../shared")
+endif()
+set(MAVR_SHARED_DIR "${_mavr_shared_default}" CACHE PATH "the project's shared/ folder (data, tools)")
+if(EXISTS "${MAVR_SHARED_DIR}/data/MANIFEST" OR EXISTS "${MAVR_SHARED_DIR}/data")
+  message(STATUS "mavr tests: shared data in ${MAVR_SHARED_DIR}")
+else()
+  message(WARNING "mavr tests: no shared data in ${MAVR_SHARED_DIR}: the tests on real inputs will be skipped "
+                  "(set MAVR_SHARED_DIR to the shared/ folder)")
+endif()
 set(MAVR_FIXTURES_DIR "${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
 set(MAVR_TESTS_DIR "${CMAKE_CURRENT_SOURCE_DIR}")
 
