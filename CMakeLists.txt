@@ -26,6 +26,10 @@ target_link_libraries(mavr_lib PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
 target_compile_options(mavr_lib PRIVATE -Wall -Wextra -Wpedantic)
 set_target_properties(mavr_lib PROPERTIES OUTPUT_NAME mavr)
 
+# TetGen (Debian libtet1.5-dev, built with TETLIBRARY): the imaginary layer.
+find_library(TETGEN_LIBRARY tet REQUIRED)
+find_path(TETGEN_INCLUDE_DIR tetgen.h REQUIRED)
+
 add_subdirectory(src/core)
 add_subdirectory(src/geometry)
 add_subdirectory(src/io)
@@ -37,9 +41,6 @@ add_subdirectory(src/features)
 add_subdirectory(src/sizing)
 add_subdirectory(src/cleanup)
 
-# TetGen (Debian libtet1.5-dev, built with TETLIBRARY): the imaginary layer.
-find_library(TETGEN_LIBRARY tet REQUIRED)
-find_path(TETGEN_INCLUDE_DIR tetgen.h REQUIRED)
 target_include_directories(mavr_lib PRIVATE ${TETGEN_INCLUDE_DIR})
 target_link_libraries(mavr_lib PRIVATE ${TETGEN_LIBRARY})
 

@@ -32,13 +32,12 @@
 #include <mavr/predicates.hpp>
 #include <mavr/tet_mesh.hpp>
 
-#define TETLIBRARY
-#include <tetgen.h>
+#include "remesh/tetgen_process.hpp"
 
 #include <Eigen/LU>
 #include <fmt/format.h>
 
-#include <pthread.h>
+#include <fcntl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -46,6 +45,7 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <malloc.h>
 #include <exception>
 #include <memory>
@@ -186,17 +186,14 @@ std::vector<Vec3> material_hole_points(const MeshData& mesh, const Boundary& bou
 
 // ---- running TetGen in a child process ----------------------------------------------
 //
-// TetGen 1.5.0 reports a failure by freeing its memory and throwing an int
-// (terminatetetgen()); the unwinding then destroys its tetgenmesh, which frees
-// the same memory again and crashes (it also asserts on some degenerate
-// inputs). So every TetGen call runs in a forked child: there it runs on a
-// thread of its own, with no exception handler on the stack, so that a throw
-// goes straight to a terminate handler that exits with TetGen's code,
-// unwinding nothing. Whatever TetGen does (fail, crash, print), the caller's
-// process is untouched and its stdout silent; the result comes back through
-// a temporary file, TetGen's messages through another. The child calls only
-// TetGen, malloc and stdio, which glibc keeps usable after fork() even when
-// the caller has other threads.
+// remesh/tetgen_process.hpp says why TetGen runs in a child process and how
+// the child side works. Whatever TetGen does (fail, crash, print), the
+// caller's process is untouched and its stdout silent; the result comes back
+// through a temporary file, TetGen's messages through another. The forked
+// child execs the mavr-tetgen worker when it finds it (next to the running
+// program, else where the build put it), else runs TetGen itself; it calls
+// only TetGen, malloc and stdio, which glibc keeps usable after fork() even
+// when the caller has other threads.
 
 /// TetGen's output, as plain arrays.
 struct TetgenMesh {
@@ -211,12 +208,6 @@ struct TetgenFailure {
     std::string what;  ///< for the user
 };
 
-// exit statuses of the child
-constexpr int kChildTetgenCode = 64;  // + TetGen's code (1..10)
-constexpr int kChildUnknownThrow = 100;
-constexpr int kChildWriteFailed = 101;
-constexpr int kChildNoThread = 102;
-
 std::string tetgen_code_meaning(int code) {
     switch (code) {
     case 1: return "out of memory";
@@ -229,39 +220,7 @@ std::string tetgen_code_meaning(int code) {
     }
 }
 
-bool write_all(int fd, const void* data, std::size_t bytes) {
-    const auto* p = static_cast<const char*>(data);
-    while (bytes > 0) {
-        const auto n = ::write(fd, p, bytes);
-        if (n < 0 && errno == EINTR) continue;
-        if (n <= 0) return false;
-        p += n;
-        bytes -= static_cast<std::size_t>(n);
-    }
-    return true;
-}
-
-bool read_all(int fd, void* data, std::size_t bytes) {
-    auto* p = static_cast<char*>(data);
-    while (bytes > 0) {
-        const auto n = ::read(fd, p, bytes);
-        if (n < 0 && errno == EINTR) continue;
-        if (n <= 0) return false;
-        p += n;
-        bytes -= static_cast<std::size_t>(n);
-    }
-    return true;
-}
-
-/// The child's side: TetGen's output arrays, each preceded by its length.
-bool write_result(int fd, const tetgenio& out) {
-    const std::array<std::int64_t, 4> sizes{out.numberofpoints, out.numberoftetrahedra,
-                                            out.neighborlist ? out.numberoftetrahedra : 0, out.numberoftrifaces};
-    return write_all(fd, sizes.data(), sizeof sizes) &&
-           write_all(fd, out.pointlist, sizeof(double) * 3 * static_cast<std::size_t>(sizes[0])) &&
-           write_all(fd, out.tetrahedronlist, sizeof(int) * 4 * static_cast<std::size_t>(sizes[1])) &&
-           write_all(fd, out.neighborlist, sizeof(int) * 4 * static_cast<std::size_t>(sizes[2]));
-}
+using tetgen_process::read_all;
 
 std::optional<TetgenMesh> read_result(int fd) {
     std::array<std::int64_t, 4> sizes{};
@@ -288,48 +247,6 @@ std::optional<TetgenMesh> read_result(int fd) {
     return m;
 }
 
-struct ChildJob {
-    std::string switches;
-    tetgenio* in;
-    int result_fd;
-    int status = kChildUnknownThrow;
-};
-
-/// The child's terminate handler: reached, without unwinding, when TetGen throws.
-[[noreturn]] void exit_with_tetgen_code() {
-    int status = kChildUnknownThrow;
-    if (std::current_exception()) {
-        try {
-            throw;
-        } catch (int code) {
-            if (code > 0 && code < 100) status = kChildTetgenCode + code;
-        } catch (...) {
-        }
-    }
-    std::fflush(stdout);
-    ::_exit(status);
-}
-
-void* tetgen_thread(void* arg) {
-    auto& job = *static_cast<ChildJob*>(arg);
-    tetgenio out;
-    tetrahedralize(job.switches.data(), job.in, &out);
-    job.status = write_result(job.result_fd, out) ? 0 : kChildWriteFailed;
-    return nullptr;
-}
-
-[[noreturn]] void run_child(const std::string& switches, tetgenio& in, int result_fd, int chatter_fd) {
-    ::dup2(chatter_fd, STDOUT_FILENO);
-    ::dup2(chatter_fd, STDERR_FILENO);
-    std::set_terminate(exit_with_tetgen_code);
-    ChildJob job{switches, &in, result_fd};
-    pthread_t thread;
-    if (::pthread_create(&thread, nullptr, tetgen_thread, &job) != 0) ::_exit(kChildNoThread);
-    ::pthread_join(thread, nullptr);
-    std::fflush(stdout);
-    ::_exit(job.status);
-}
-
 /// The first line of TetGen's messages that says something, if any.
 std::string first_message_line(std::FILE* file) {
     std::rewind(file);
@@ -349,20 +266,60 @@ struct FileCloser {
 };
 using TempFile = std::unique_ptr<std::FILE, FileCloser>;
 
-/// Runs tetrahedralize(switches, in) in a child process.
+/// The mavr-tetgen worker: next to the running program (an installed or
+/// built mavr), else where this build put it (MAVR_TETGEN_WORKER: the tests'
+/// programs); empty when neither is there.
+const std::string& tetgen_worker() {
+    static const std::string path = [] {
+        std::error_code ec;
+        const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", ec);
+        if (!ec) {
+            const std::filesystem::path next = self.parent_path() / "mavr-tetgen";
+            if (::access(next.c_str(), X_OK) == 0) return next.string();
+        }
+#ifdef MAVR_TETGEN_WORKER
+        if (::access(MAVR_TETGEN_WORKER, X_OK) == 0) return std::string(MAVR_TETGEN_WORKER);
+#endif
+        return std::string();
+    }();
+    return path;
+}
+
+/// Runs tetrahedralize(switches, in) in a child process: the mavr-tetgen
+/// worker when there is one (the job written to a third temporary file), else
+/// the forked child itself.
 std::variant<TetgenMesh, TetgenFailure> run_tetgen(const std::string& switches, tetgenio& in) {
     const TempFile result(std::tmpfile()), chatter(std::tmpfile());
     if (!result || !chatter) return TetgenFailure{0, "no temporary file for TetGen's output"};
+    // The worker's arguments, made before the fork (the child only execs).
+    TempFile job;
+    std::string job_arg, result_arg;
+    if (const std::string& worker = tetgen_worker(); !worker.empty()) {
+        job.reset(std::tmpfile());
+        if (job && tetgen_process::write_job(::fileno(job.get()), switches, in)) {
+            job_arg = std::to_string(::fileno(job.get()));
+            result_arg = std::to_string(::fileno(result.get()));
+        } else {
+            job.reset();
+        }
+    }
     std::fflush(nullptr);  // nothing buffered may be written twice
-    // The child's resident set starts as the caller's: the free pages of the
-    // heap are given back first, so they are not counted twice. TetGen's
-    // pools come on top (hand.mesh's layer: 20.7 MB, of which subfaces 7.1,
-    // the flip queue 5.7, tets 3.9), and the child is the run's peak: hand
-    // at 2x 32.8 -> 30.9 MB.
-    ::malloc_trim(0);
+    // Without the worker, the child's resident set starts as the caller's:
+    // the free pages of the heap are given back first, so they are not
+    // counted twice (TetGen's pools come on top, hand.mesh's layer 20.7 MB:
+    // subfaces 7.1, the flip queue 5.7, tets 3.9; hand at 2x 33.1 -> 30.9 MB).
+    if (!job) ::malloc_trim(0);
     const pid_t pid = ::fork();
     if (pid < 0) return TetgenFailure{0, fmt::format("cannot start TetGen: {}", std::strerror(errno))};
-    if (pid == 0) run_child(switches, in, ::fileno(result.get()), ::fileno(chatter.get()));
+    if (pid == 0) {
+        ::dup2(::fileno(chatter.get()), STDOUT_FILENO);
+        ::dup2(::fileno(chatter.get()), STDERR_FILENO);
+        if (job) {
+            for (std::FILE* f : {job.get(), result.get()}) ::fcntl(::fileno(f), F_SETFD, 0);  // kept across exec
+            ::execl(tetgen_worker().c_str(), "mavr-tetgen", job_arg.c_str(), result_arg.c_str(), nullptr);
+        }
+        tetgen_process::run_and_exit(switches, in, ::fileno(result.get()));  // no worker, or exec failed
+    }
 
     int wstatus = 0;
     while (::waitpid(pid, &wstatus, 0) < 0)
@@ -371,11 +328,12 @@ std::variant<TetgenMesh, TetgenFailure> run_tetgen(const std::string& switches, 
     const std::string detail = said.empty() ? std::string() : fmt::format("; it said: \"{}\"", said);
     if (WIFSIGNALED(wstatus))
         return TetgenFailure{0, fmt::format("TetGen crashed (signal {}){}", WTERMSIG(wstatus), detail)};
-    const int status = WIFEXITED(wstatus) ? WEXITSTATUS(wstatus) : kChildUnknownThrow;
-    if (status > kChildTetgenCode && status < kChildUnknownThrow) {
-        const int code = status - kChildTetgenCode;
+    const int status = WIFEXITED(wstatus) ? WEXITSTATUS(wstatus) : tetgen_process::kUnknownThrow;
+    if (status > tetgen_process::kTetgenCode && status < tetgen_process::kUnknownThrow) {
+        const int code = status - tetgen_process::kTetgenCode;
         return TetgenFailure{code, tetgen_code_meaning(code) + detail};
     }
+    if (status == tetgen_process::kBadJob) return TetgenFailure{0, "the mavr-tetgen worker could not read its job"};
     if (status != 0) return TetgenFailure{0, fmt::format("TetGen failed (status {}){}", status, detail)};
     auto mesh = read_result(::fileno(result.get()));
     if (!mesh) return TetgenFailure{0, "TetGen's output could not be read back"};

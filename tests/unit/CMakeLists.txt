@@ -1,5 +1,6 @@
 mavr_add_test(test_tet_mesh test_tet_mesh.cpp)
 mavr_add_test(test_imaginary_layer test_imaginary_layer.cpp)
+target_include_directories(test_imaginary_layer PRIVATE ${TETGEN_INCLUDE_DIR})
 mavr_add_test(test_mls test_mls.cpp)
 mavr_add_test(test_image test_image.cpp)
 target_link_libraries(test_image PRIVATE ZLIB::ZLIB)

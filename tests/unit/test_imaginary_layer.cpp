@@ -2,6 +2,7 @@
 // Fig. 3-4): hand-made configurations (one tet, disjoint and touching parts, a
 // cavity, overlapping parts) and the shared meshes.
 #include "remesh/imaginary_layer.hpp"
+#include "remesh/tetgen_process.hpp"
 
 #include <mavr/io.hpp>
 #include <mavr/predicates.hpp>
@@ -11,7 +12,12 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <algorithm>
+#include <cstdio>
+#include <memory>
+#include <string>
 #include <chrono>
 #include <filesystem>
 #include <iostream>
@@ -459,4 +465,56 @@ TEST(SharedMeshes, MeshWithBackgroundCellsIsLeftAlone) {
     EXPECT_TRUE(r.already_present);
     EXPECT_FALSE(r.built);
     EXPECT_EQ(after.tets.size(), before.tets.size());
+}
+
+// ---- the TetGen worker's job (remesh/tetgen_process.hpp) ---------------------
+
+TEST(TetgenProcess, JobRoundTripsThePlcExactly) {
+    tetgenio in;
+    in.firstnumber = 0;
+    in.numberofpoints = 4;
+    in.pointlist = new double[12]{0, 0, 0, 1, 0, 0, 0, 1, 0, 0.1, 0.2, 1.0 / 3.0};
+    in.numberoffacets = 2;
+    in.facetlist = new tetgenio::facet[2];
+    const int triangles[2][3] = {{0, 2, 1}, {0, 1, 3}};
+    for (int i = 0; i < 2; ++i) {
+        tetgenio::facet& f = in.facetlist[i];
+        tetgenio::init(&f);
+        f.numberofpolygons = 1;
+        f.polygonlist = new tetgenio::polygon[1];
+        tetgenio::init(&f.polygonlist[0]);
+        f.polygonlist[0].numberofvertices = 3;
+        f.polygonlist[0].vertexlist = new int[3]{triangles[i][0], triangles[i][1], triangles[i][2]};
+    }
+    in.numberofholes = 1;
+    in.holelist = new double[3]{0.25, 0.25, 0.25};
+
+    std::unique_ptr<std::FILE, int (*)(std::FILE*)> file(std::tmpfile(), &std::fclose);
+    ASSERT_TRUE(file);
+    const int fd = ::fileno(file.get());
+    ASSERT_TRUE(tetgen_process::write_job(fd, "pq2YMJQS200", in));
+    std::string switches;
+    tetgenio back;
+    ASSERT_TRUE(tetgen_process::read_job(fd, switches, back));
+    EXPECT_EQ(switches, "pq2YMJQS200");
+    ASSERT_EQ(back.numberofpoints, 4);
+    for (int k = 0; k < 12; ++k) EXPECT_EQ(back.pointlist[k], in.pointlist[k]);  // bit for bit: no text round
+    ASSERT_EQ(back.numberoffacets, 2);
+    for (int i = 0; i < 2; ++i) {
+        ASSERT_EQ(back.facetlist[i].numberofpolygons, 1);
+        ASSERT_EQ(back.facetlist[i].polygonlist[0].numberofvertices, 3);
+        for (int k = 0; k < 3; ++k) EXPECT_EQ(back.facetlist[i].polygonlist[0].vertexlist[k], triangles[i][k]);
+    }
+    ASSERT_EQ(back.numberofholes, 1);
+    EXPECT_EQ(back.holelist[2], 0.25);
+
+    // Not a job (another file's bytes), or cut short: refused, nothing read.
+    std::unique_ptr<std::FILE, int (*)(std::FILE*)> other(std::tmpfile(), &std::fclose);
+    std::fputs("MeshVersionFormatted 2\nDimension 3\n", other.get());
+    std::fflush(other.get());
+    tetgenio none;
+    EXPECT_FALSE(tetgen_process::read_job(::fileno(other.get()), switches, none));
+    ASSERT_EQ(::ftruncate(fd, 60), 0);
+    tetgenio cut;
+    EXPECT_FALSE(tetgen_process::read_job(fd, switches, cut));
 }

@@ -1,0 +1,52 @@
+// TetGen (Hang Si, libtet 1.5) run in a process of its own: the child side,
+// shared by the library's forked child and the mavr-tetgen worker it execs.
+//
+// TetGen 1.5.0 reports a failure by freeing its memory and throwing an int
+// (terminatetetgen()); the unwinding then destroys its tetgenmesh, which frees
+// the same memory again and crashes (it also asserts on some degenerate
+// inputs). So TetGen runs in a child process, on a thread of its own with no
+// exception handler on the stack: a throw goes straight to a terminate handler
+// that exits with TetGen's code, unwinding nothing. Whatever TetGen does, the
+// caller's process is untouched. The result goes back through a file: the
+// output arrays, each preceded by its length (write_result).
+//
+// The forked child first execs the worker when it is there (the job, the PLC
+// and TetGen's switches, goes through a file too: write_job / read_job): a
+// fresh address space holds TetGen's pools alone, where a forked child's
+// resident set starts as a copy of the caller's and is the peak of the run
+// (hand.mesh at 2x: 30.9 MB forked, see imaginary_layer.cpp).
+#pragma once
+
+#define TETLIBRARY
+#include <tetgen.h>
+
+#include <cstddef>
+#include <string>
+
+namespace mavr::tetgen_process {
+
+// exit statuses of the child
+constexpr int kTetgenCode = 64;  // + TetGen's code (1..10)
+constexpr int kUnknownThrow = 100;
+constexpr int kWriteFailed = 101;
+constexpr int kNoThread = 102;
+constexpr int kBadJob = 103;
+
+bool write_all(int fd, const void* data, std::size_t bytes);
+bool read_all(int fd, void* data, std::size_t bytes);
+
+/// TetGen's output arrays (points, tets, neighbours, with -d the number of
+/// intersecting triangles found), each preceded by its length.
+bool write_result(int fd, const tetgenio& out);
+
+/// The job: TetGen's switches and the PLC of `in` (points, triangular facets
+/// of one polygon, hole points), at the file's current position.
+bool write_job(int fd, const std::string& switches, const tetgenio& in);
+/// Reads a job from the start of fd into `in` (which then owns the arrays).
+bool read_job(int fd, std::string& switches, tetgenio& in);
+
+/// Runs tetrahedralize(switches, in) on a thread of its own, writes the
+/// result to result_fd and exits the process (status 0, or one above).
+[[noreturn]] void run_and_exit(const std::string& switches, tetgenio& in, int result_fd);
+
+}  // namespace mavr::tetgen_process
