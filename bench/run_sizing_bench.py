@@ -103,7 +103,7 @@ def score(args, src, out, target, report_path):
 
 
 def remesh(args, src, dst, extra, log):
-    cmd = [args.mavr, "remesh", src, "-o", dst, "--iterations", str(args.iterations)] + extra
+    cmd = [args.mavr, "remesh", src, "-o", dst] + (["--iterations", str(args.iterations)] if args.iterations is not None else []) + extra
     run = run_measured(cmd, args.timeout, log)
     done, dist = parse_progress(run.stderr)
     return run, done, dist, " ".join(cmd)
@@ -243,7 +243,8 @@ def main():
     ap.add_argument("--grid", type=int, default=64)
     ap.add_argument("--gradations", type=lambda t: [float(x) for x in t.split(",") if x], default=[1.5],
                     help="extra graded runs with --gradation G (comma list, empty for none)")
-    ap.add_argument("--iterations", type=int, default=5)
+    ap.add_argument("--iterations", type=int, default=None,
+                    help="passed to every run (default: mavr's own, 5, more for graded fields)")
     ap.add_argument("--liver-downsample", type=int, default=3)
     ap.add_argument("--no-session", dest="session", action="store_false")
     ap.add_argument("--no-graded", dest="graded", action="store_false", help="uniform and session runs only")

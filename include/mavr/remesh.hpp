@@ -42,7 +42,10 @@ struct RemeshOptions {
     /// coarse-then-fine sequence recovers the original's detail. Must outlive
     /// the call.
     const MeshData* reference = nullptr;
-    int iterations = 5;               ///< split/collapse/flip/smooth iterations
+    /// Split/collapse/flip/smooth iterations. Unset: 5, and with a sizing
+    /// field built from `sizing_spec` whose sizes span l_min..l_max, ceil(log2
+    /// (l_max / l_min)) more (remesher.cpp, default_iterations, says why).
+    std::optional<int> iterations;
     int cycles = 3;                   ///< extra collapse+flip+smooth cycles (no splits)
     /// Quality bound (degrees): collapses and moves may lower the local minimum
     /// dihedral angle only while it stays above it.

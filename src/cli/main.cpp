@@ -191,7 +191,9 @@ struct RemeshCommand {
             ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
         app->add_option("--gradation", spec.gradation,
                         "Limit size growth: h(y) <= h(x) + (G-1)|x-y| (MMG's hgrad, e.g. 1.3); default off");
-        app->add_option("--iterations", options.iterations, "Split/collapse/flip/smooth iterations (default 5)")
+        app->add_option("--iterations", options.iterations,
+                        "Split/collapse/flip/smooth iterations (default 5; with a sizing field whose sizes span a "
+                        "factor R, 5 + ceil(log2 R))")
             ->check(CLI::NonNegativeNumber);
         app->add_option("--cycles", options.cycles, "Cycles after the iterations: collapse, flip, smooth, no splits (default 3)")
             ->check(CLI::NonNegativeNumber);

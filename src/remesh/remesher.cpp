@@ -48,6 +48,19 @@ using Clock = std::chrono::steady_clock;
 /// (ops::QualityBounds::restoring says why).
 constexpr double kRestoringSine = 0.17364817766693033;
 
+/// The iterations of the loop when the caller sets none: the paper's 5, and
+/// where a sizing field's sizes span a factor R, ceil(log2 R) more. Where the
+/// field asks for edges R times longer than the input's, one iteration takes
+/// an edge about a factor 2 of the way (a split halves, a collapse joins two),
+/// so 5 iterations leave a graded mesh short of its sizes: quadDomainCube at
+/// l_V = 8 l_B, 6094 tets after 5 (0.352 of the uniform run at l_B; 30% of
+/// the edges out of range), 5683 after 8 (0.328). Uniform runs keep 5.
+int default_iterations(double size_span) {
+    constexpr int kPaperIterations = 5;
+    if (!(size_span > 1.0)) return kPaperIterations;
+    return kPaperIterations + static_cast<int>(std::ceil(std::log2(size_span) - 1e-9));
+}
+
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 struct EdgeCandidate {
@@ -559,7 +572,7 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
     const auto t0 = Clock::now();
     if (!options.sizing && !options.sizing_spec && !(options.target_edge_length > 0) && !(options.relative_size > 0))
         throw Error(fmt::format("remesh: the target edge length must be positive (got {})", options.target_edge_length));
-    if (options.iterations < 0 || options.cycles < 0) throw Error("remesh: iterations and cycles must be >= 0");
+    if (options.iterations.value_or(0) < 0 || options.cycles < 0) throw Error("remesh: iterations and cycles must be >= 0");
     Progress progress(options.progress);
     RemeshResult result;
     RemeshSummary& summary = result.summary;
@@ -587,6 +600,7 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
                                                      : options.target_edge_length;
     summary.target_edge_length = uniform;
     SizingFunction target = options.sizing;
+    double size_span = 1.0;  // l_max / l_min of a sizing field built here
     if (!target && options.sizing_spec && options.sizing_spec->needs_grid()) {
         SizingSpec spec = *options.sizing_spec;
         if (!spec.has_distance() && !(spec.uniform > 0) && !(spec.uniform_rel > 0)) spec.uniform = uniform;
@@ -600,6 +614,7 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
                       s.seconds);
         summary.sizing_stats = std::make_shared<SizingStats>(s);
         target = field.function();
+        size_span = s.max_size / s.min_size;
     }
     std::optional<double> uniform_target;  // the same target everywhere (OpContext::size_at)
     if (!target) {
@@ -694,7 +709,8 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
 
     // The loop (section 3.1).
     constexpr double kFlipThreshold = 0.5;  // sin(30 deg): tets worth flipping around
-    for (int it = 1; it <= options.iterations; ++it) {
+    const int iterations = options.iterations.value_or(default_iterations(size_span));
+    for (int it = 1; it <= iterations; ++it) {
         const auto start = Clock::now();
         RemeshPhaseStats s{.phase = "iteration", .iteration = it};
         s.splits = timed(s.split_seconds, [&] {

@@ -252,6 +252,35 @@ TEST(DistanceField, AdaptiveRemeshIsFineAtTheBoundaryAndCoarseInside) {
     EXPECT_GT(*q.edges_within_local_target, 0.5);
 }
 
+TEST(DistanceField, GradedFieldsGetMoreIterationsByDefault) {
+    // The loop's default: 5 iterations, and ceil(log2(l_max / l_min)) more
+    // for a sizing field (here sizes 0.1 .. 0.4 on the grid: 2 more); a
+    // caller's count is kept as given.
+    const MeshData box = unit_box(6);
+    auto spec = std::make_shared<SizingSpec>();
+    spec->boundary = 0.1;
+    spec->volume = 0.4;
+    spec->distance_grid = 16;
+    auto iterations = [](const RemeshResult& r) {
+        return std::count_if(r.summary.phases.begin(), r.summary.phases.end(),
+                             [](const RemeshPhaseStats& p) { return p.phase == "iteration"; });
+    };
+    RemeshOptions graded;
+    graded.sizing_spec = spec;
+    graded.cycles = 0;
+    const RemeshResult r = remesh(box, graded);
+    ASSERT_TRUE(r.summary.sizing_stats);
+    const double span = r.summary.sizing_stats->max_size / r.summary.sizing_stats->min_size;
+    EXPECT_NEAR(span, 4.0, 1e-9);
+    EXPECT_EQ(iterations(r), 7);
+    graded.iterations = 3;
+    EXPECT_EQ(iterations(remesh(box, graded)), 3);
+    RemeshOptions uniform;
+    uniform.target_edge_length = 0.2;
+    uniform.cycles = 0;
+    EXPECT_EQ(iterations(remesh(box, uniform)), 5);
+}
+
 TEST(DistanceField, MatchesTheBruteForceDistanceOnCurvedInterfaces) {
     // a voxelised ball (label 2) in a box (label 1): a staircase interface and the outer boundary
     const MeshData m = box_mesh(10, 1.0, [](const Vec3& c) {
