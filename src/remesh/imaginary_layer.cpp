@@ -285,16 +285,20 @@ const std::string& tetgen_worker() {
     return path;
 }
 
+enum class TetgenChild { Worker, Forked };
+
 /// Runs tetrahedralize(switches, in) in a child process: the mavr-tetgen
 /// worker when there is one (the job written to a third temporary file), else
-/// the forked child itself.
-std::variant<TetgenMesh, TetgenFailure> run_tetgen(const std::string& switches, tetgenio& in) {
+/// the forked child itself; also the forked child when the worker cannot read
+/// the job (another build's worker).
+std::variant<TetgenMesh, TetgenFailure> run_tetgen(const std::string& switches, tetgenio& in,
+                                                   TetgenChild child = TetgenChild::Worker) {
     const TempFile result(std::tmpfile()), chatter(std::tmpfile());
     if (!result || !chatter) return TetgenFailure{0, "no temporary file for TetGen's output"};
     // The worker's arguments, made before the fork (the child only execs).
     TempFile job;
     std::string job_arg, result_arg;
-    if (const std::string& worker = tetgen_worker(); !worker.empty()) {
+    if (const std::string& worker = tetgen_worker(); child == TetgenChild::Worker && !worker.empty()) {
         job.reset(std::tmpfile());
         if (job && tetgen_process::write_job(::fileno(job.get()), switches, in)) {
             job_arg = std::to_string(::fileno(job.get()));
@@ -333,7 +337,7 @@ std::variant<TetgenMesh, TetgenFailure> run_tetgen(const std::string& switches, 
         const int code = status - tetgen_process::kTetgenCode;
         return TetgenFailure{code, tetgen_code_meaning(code) + detail};
     }
-    if (status == tetgen_process::kBadJob) return TetgenFailure{0, "the mavr-tetgen worker could not read its job"};
+    if (status == tetgen_process::kBadJob) return run_tetgen(switches, in, TetgenChild::Forked);
     if (status != 0) return TetgenFailure{0, fmt::format("TetGen failed (status {}){}", status, detail)};
     auto mesh = read_result(::fileno(result.get()));
     if (!mesh) return TetgenFailure{0, "TetGen's output could not be read back"};

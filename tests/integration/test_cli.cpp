@@ -153,6 +153,38 @@ static std::set<std::array<double, 11>> interface_triangles(const mavr::MeshData
     return out;
 }
 
+TEST(RemeshCli, TetgenWorkerFailuresFallBackOrAreReported) {
+    // The imaginary layer's TetGen runs in the mavr-tetgen worker found next to
+    // the program. A worker that cannot read its job (another build's) leaves
+    // the run to the forked child: the same mesh. One that crashes is reported,
+    // and the run goes on without the layer.
+    const std::string in = (kShared / "data/meshes/cgal_sphere.mesh").string();
+    if (!fs::exists(in)) GTEST_SKIP() << "no ../shared data";
+    const fs::path dir = temp_dir() / "worker";
+    fs::create_directories(dir);
+    const fs::path program = dir / "mavr", worker = dir / "mavr-tetgen";
+    fs::copy_file(kMavr, program, fs::copy_options::overwrite_existing);
+    if (run(program.string() + " --help").status != 0) GTEST_SKIP() << dir << " does not let programs run";
+    const std::string args = " remesh " + in + " --size 0.2 -o ";
+    const CommandResult normal = run(kMavr + args + (dir / "normal.mesh").string());
+    ASSERT_EQ(normal.status, 0) << normal.out;
+    EXPECT_NE(normal.out.find("imaginary layer built"), std::string::npos) << normal.out;
+
+    std::ofstream(worker) << "#!/bin/sh\nexit 103\n";  // tetgen_process::kBadJob
+    fs::permissions(worker, fs::perms::owner_all);
+    const CommandResult refused = run(program.string() + args + (dir / "refused.mesh").string());
+    ASSERT_EQ(refused.status, 0) << refused.out;
+    EXPECT_NE(refused.out.find("imaginary layer built"), std::string::npos) << refused.out;
+    EXPECT_EQ(slurp(dir / "refused.mesh"), slurp(dir / "normal.mesh"));
+
+    std::ofstream(worker) << "#!/bin/sh\nkill -SEGV $$\n";
+    fs::permissions(worker, fs::perms::owner_all);
+    const CommandResult crashed = run(program.string() + args + (dir / "crashed.mesh").string());
+    ASSERT_EQ(crashed.status, 0) << crashed.out;
+    EXPECT_NE(crashed.out.find("TetGen crashed"), std::string::npos) << crashed.out;
+    EXPECT_TRUE(fs::exists(dir / "crashed.mesh"));
+}
+
 TEST(RemeshCli, ProtectBoundariesKeepsEveryInterfaceFacet) {
     REQUIRE_SHARED();
     const fs::path dir = temp_dir();
