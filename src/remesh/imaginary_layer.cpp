@@ -287,10 +287,19 @@ const std::string& tetgen_worker() {
 
 enum class TetgenChild { Worker, Forked };
 
+/// The worker takes PLCs of at least this many facets. Starting it costs
+/// about 5 ms (loading TetGen and the C++ runtime: cgal_sphere at 2x, two
+/// calls, 0.135 -> 0.155 s); a forked child costs nothing to start, but its
+/// resident set is the caller's plus TetGen's, which matters where both are
+/// large: hand.mesh's layer (10.3k facets) peaks at 30.9 MB forked, 27.9 MB in
+/// the worker (CGAL's hand 2x: 29.8); the benchmark's other layers have 1.0k -
+/// 4.6k facets and stay under 17 MB either way.
+constexpr int kWorkerMinFacets = 8192;
+
 /// Runs tetrahedralize(switches, in) in a child process: the mavr-tetgen
-/// worker when there is one (the job written to a third temporary file), else
-/// the forked child itself; also the forked child when the worker cannot read
-/// the job (another build's worker).
+/// worker for a large PLC when there is one (the job written to a third
+/// temporary file), else the forked child itself; also the forked child when
+/// the worker cannot read the job (another build's worker).
 std::variant<TetgenMesh, TetgenFailure> run_tetgen(const std::string& switches, tetgenio& in,
                                                    TetgenChild child = TetgenChild::Worker) {
     const TempFile result(std::tmpfile()), chatter(std::tmpfile());
@@ -298,7 +307,8 @@ std::variant<TetgenMesh, TetgenFailure> run_tetgen(const std::string& switches, 
     // The worker's arguments, made before the fork (the child only execs).
     TempFile job;
     std::string job_arg, result_arg;
-    if (const std::string& worker = tetgen_worker(); child == TetgenChild::Worker && !worker.empty()) {
+    if (const std::string& worker = tetgen_worker();
+        child == TetgenChild::Worker && in.numberoffacets >= kWorkerMinFacets && !worker.empty()) {
         job.reset(std::tmpfile());
         if (job && tetgen_process::write_job(::fileno(job.get()), switches, in)) {
             job_arg = std::to_string(::fileno(job.get()));

@@ -155,17 +155,18 @@ static std::set<std::array<double, 11>> interface_triangles(const mavr::MeshData
 
 TEST(RemeshCli, TetgenWorkerFailuresFallBackOrAreReported) {
     // The imaginary layer's TetGen runs in the mavr-tetgen worker found next to
-    // the program. A worker that cannot read its job (another build's) leaves
-    // the run to the forked child: the same mesh. One that crashes is reported,
-    // and the run goes on without the layer.
-    const std::string in = (kShared / "data/meshes/cgal_sphere.mesh").string();
+    // the program (for a large boundary: hand.mesh's). A worker that cannot
+    // read its job (another build's) leaves the run to the forked child: the
+    // same mesh. One that crashes is reported, and the run goes on without the
+    // layer.
+    const std::string in = (kShared / "data/meshes/hand.mesh").string();
     if (!fs::exists(in)) GTEST_SKIP() << "no ../shared data";
     const fs::path dir = temp_dir() / "worker";
     fs::create_directories(dir);
     const fs::path program = dir / "mavr", worker = dir / "mavr-tetgen";
     fs::copy_file(kMavr, program, fs::copy_options::overwrite_existing);
     if (run(program.string() + " --help").status != 0) GTEST_SKIP() << dir << " does not let programs run";
-    const std::string args = " remesh " + in + " --size 0.2 -o ";
+    const std::string args = " remesh " + in + " --size-rel 4 --iterations 1 --cycles 0 -o ";
     const CommandResult normal = run(kMavr + args + (dir / "normal.mesh").string());
     ASSERT_EQ(normal.status, 0) << normal.out;
     EXPECT_NE(normal.out.find("imaginary layer built"), std::string::npos) << normal.out;
