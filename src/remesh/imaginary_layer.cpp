@@ -195,13 +195,7 @@ std::vector<Vec3> material_hole_points(const MeshData& mesh, const Boundary& bou
 // only TetGen, malloc and stdio, which glibc keeps usable after fork() even
 // when the caller has other threads.
 
-/// TetGen's output, as plain arrays.
-struct TetgenMesh {
-    std::vector<Vec3> points;
-    std::vector<std::array<std::uint32_t, 4>> tets;
-    std::vector<std::array<int, 4>> neighbors;  ///< across the face opposite corner i; -1: none
-    std::size_t num_trifaces = 0;               ///< with -d: the triangles found intersecting
-};
+using TetgenMesh = tetgen_process::Result;  ///< TetGen's output, as plain arrays
 
 struct TetgenFailure {
     int code = 0;      ///< TetGen's error code (3: self-intersection), 0 when it did not give one
@@ -218,33 +212,6 @@ std::string tetgen_code_meaning(int code) {
     case 10: return "an input error was detected";
     default: return fmt::format("error code {}", code);
     }
-}
-
-using tetgen_process::read_all;
-
-std::optional<TetgenMesh> read_result(int fd) {
-    std::array<std::int64_t, 4> sizes{};
-    if (::lseek(fd, 0, SEEK_SET) != 0 || !read_all(fd, sizes.data(), sizeof sizes)) return std::nullopt;
-    if (std::any_of(sizes.begin(), sizes.end(), [](std::int64_t n) { return n < 0; })) return std::nullopt;
-    TetgenMesh m;
-    m.num_trifaces = static_cast<std::size_t>(sizes[3]);
-    std::vector<double> xyz(3 * static_cast<std::size_t>(sizes[0]));
-    std::vector<int> tets(4 * static_cast<std::size_t>(sizes[1])), neighbors(4 * static_cast<std::size_t>(sizes[2]));
-    if (!read_all(fd, xyz.data(), sizeof(double) * xyz.size()) || !read_all(fd, tets.data(), sizeof(int) * tets.size()) ||
-        !read_all(fd, neighbors.data(), sizeof(int) * neighbors.size()))
-        return std::nullopt;
-    for (std::size_t i = 0; i < xyz.size(); i += 3) m.points.emplace_back(xyz[i], xyz[i + 1], xyz[i + 2]);
-    for (std::size_t i = 0; i < tets.size(); i += 4) {
-        std::array<std::uint32_t, 4> t{};
-        for (int k = 0; k < 4; ++k) {
-            if (tets[i + k] < 0 || tets[i + k] >= sizes[0]) return std::nullopt;
-            t[k] = static_cast<std::uint32_t>(tets[i + k]);
-        }
-        m.tets.push_back(t);
-    }
-    for (std::size_t i = 0; i < neighbors.size(); i += 4)
-        m.neighbors.push_back({neighbors[i], neighbors[i + 1], neighbors[i + 2], neighbors[i + 3]});
-    return m;
 }
 
 /// The first line of TetGen's messages that says something, if any.
@@ -349,7 +316,7 @@ std::variant<TetgenMesh, TetgenFailure> run_tetgen(const std::string& switches, 
     }
     if (status == tetgen_process::kBadJob) return run_tetgen(switches, in, TetgenChild::Forked);
     if (status != 0) return TetgenFailure{0, fmt::format("TetGen failed (status {}){}", status, detail)};
-    auto mesh = read_result(::fileno(result.get()));
+    auto mesh = tetgen_process::read_result(::fileno(result.get()));
     if (!mesh) return TetgenFailure{0, "TetGen's output could not be read back"};
     return std::move(*mesh);
 }
@@ -369,17 +336,9 @@ void set_plc(tetgenio& in, std::span<const Vec3> points, std::span<const Triangl
     in.pointlist = copy_points(points);
     in.numberoffacets = static_cast<int>(facets.size());
     in.facetlist = new tetgenio::facet[facets.size()];
-    for (std::size_t i = 0; i < facets.size(); ++i) {
-        tetgenio::facet& f = in.facetlist[i];
-        tetgenio::init(&f);
-        f.numberofpolygons = 1;
-        f.polygonlist = new tetgenio::polygon[1];
-        tetgenio::polygon& p = f.polygonlist[0];
-        tetgenio::init(&p);
-        p.numberofvertices = 3;
-        p.vertexlist = new int[3];
-        for (int k = 0; k < 3; ++k) p.vertexlist[k] = static_cast<int>(facets[i][k]);
-    }
+    for (std::size_t i = 0; i < facets.size(); ++i)
+        tetgen_process::set_triangle(in.facetlist[i], static_cast<int>(facets[i][0]), static_cast<int>(facets[i][1]),
+                                     static_cast<int>(facets[i][2]));
     in.numberofholes = static_cast<int>(holes.size());
     in.holelist = holes.empty() ? nullptr : copy_points(holes);
 }

@@ -3,6 +3,7 @@
 #include <pthread.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <cerrno>
 #include <cstdint>
@@ -82,6 +83,41 @@ bool write_result(int fd, const tetgenio& out) {
            write_all(fd, out.neighborlist, sizeof(int) * 4 * static_cast<std::size_t>(sizes[2]));
 }
 
+std::optional<Result> read_result(int fd) {
+    std::array<std::int64_t, 4> sizes{};
+    if (::lseek(fd, 0, SEEK_SET) != 0 || !read_all(fd, sizes.data(), sizeof sizes)) return std::nullopt;
+    if (std::any_of(sizes.begin(), sizes.end(), [](std::int64_t n) { return n < 0; })) return std::nullopt;
+    Result m;
+    m.num_trifaces = static_cast<std::size_t>(sizes[3]);
+    std::vector<double> xyz(3 * static_cast<std::size_t>(sizes[0]));
+    std::vector<int> tets(4 * static_cast<std::size_t>(sizes[1])), neighbors(4 * static_cast<std::size_t>(sizes[2]));
+    if (!read_all(fd, xyz.data(), sizeof(double) * xyz.size()) || !read_all(fd, tets.data(), sizeof(int) * tets.size()) ||
+        !read_all(fd, neighbors.data(), sizeof(int) * neighbors.size()))
+        return std::nullopt;
+    for (std::size_t i = 0; i < xyz.size(); i += 3) m.points.emplace_back(xyz[i], xyz[i + 1], xyz[i + 2]);
+    for (std::size_t i = 0; i < tets.size(); i += 4) {
+        std::array<std::uint32_t, 4> t{};
+        for (int k = 0; k < 4; ++k) {
+            if (tets[i + k] < 0 || tets[i + k] >= sizes[0]) return std::nullopt;
+            t[k] = static_cast<std::uint32_t>(tets[i + k]);
+        }
+        m.tets.push_back(t);
+    }
+    for (std::size_t i = 0; i < neighbors.size(); i += 4)
+        m.neighbors.push_back({neighbors[i], neighbors[i + 1], neighbors[i + 2], neighbors[i + 3]});
+    return m;
+}
+
+void set_triangle(tetgenio::facet& f, int a, int b, int c) {
+    tetgenio::init(&f);
+    f.numberofpolygons = 1;
+    f.polygonlist = new tetgenio::polygon[1];
+    tetgenio::polygon& p = f.polygonlist[0];
+    tetgenio::init(&p);
+    p.numberofvertices = 3;
+    p.vertexlist = new int[3]{a, b, c};
+}
+
 bool write_job(int fd, const std::string& switches, const tetgenio& in) {
     std::vector<int> triangles;
     triangles.reserve(3 * static_cast<std::size_t>(in.numberoffacets));
@@ -120,16 +156,8 @@ bool read_job(int fd, std::string& switches, tetgenio& in) {
     if (!read_all(fd, triangles.data(), sizeof(int) * triangles.size())) return false;
     in.numberoffacets = static_cast<int>(facets);
     in.facetlist = facets > 0 ? new tetgenio::facet[static_cast<std::size_t>(facets)] : nullptr;
-    for (std::size_t i = 0; i < static_cast<std::size_t>(facets); ++i) {
-        tetgenio::facet& f = in.facetlist[i];
-        tetgenio::init(&f);
-        f.numberofpolygons = 1;
-        f.polygonlist = new tetgenio::polygon[1];
-        tetgenio::polygon& p = f.polygonlist[0];
-        tetgenio::init(&p);
-        p.numberofvertices = 3;
-        p.vertexlist = new int[3]{triangles[3 * i], triangles[3 * i + 1], triangles[3 * i + 2]};
-    }
+    for (std::size_t i = 0; i < static_cast<std::size_t>(facets); ++i)
+        set_triangle(in.facetlist[i], triangles[3 * i], triangles[3 * i + 1], triangles[3 * i + 2]);
     in.numberofholes = static_cast<int>(holes);
     in.holelist = holes > 0 ? new double[3 * static_cast<std::size_t>(holes)] : nullptr;
     return read_all(fd, in.holelist, sizeof(double) * 3 * static_cast<std::size_t>(holes));

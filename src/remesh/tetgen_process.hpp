@@ -20,8 +20,14 @@
 #define TETLIBRARY
 #include <tetgen.h>
 
+#include <mavr/types.hpp>
+
+#include <array>
 #include <cstddef>
+#include <cstdint>
+#include <optional>
 #include <string>
+#include <vector>
 
 namespace mavr::tetgen_process {
 
@@ -35,9 +41,24 @@ constexpr int kBadJob = 103;
 bool write_all(int fd, const void* data, std::size_t bytes);
 bool read_all(int fd, void* data, std::size_t bytes);
 
+/// TetGen's output, as plain arrays.
+struct Result {
+    std::vector<Vec3> points;
+    std::vector<std::array<std::uint32_t, 4>> tets;
+    std::vector<std::array<int, 4>> neighbors;  ///< across the face opposite corner i; -1: none
+    std::size_t num_trifaces = 0;               ///< with -d: the triangles found intersecting
+};
+
 /// TetGen's output arrays (points, tets, neighbours, with -d the number of
 /// intersecting triangles found), each preceded by its length.
 bool write_result(int fd, const tetgenio& out);
+/// Reads them back from the start of fd; nullopt when the file is short or
+/// a tet names a point that is not there.
+std::optional<Result> read_result(int fd);
+
+/// Makes f the triangle (a, b, c): one polygon of three vertices (tetgenio
+/// frees them).
+void set_triangle(tetgenio::facet& f, int a, int b, int c);
 
 /// The job: TetGen's switches and the PLC of `in` (points, triangular facets
 /// of one polygon, hole points), at the file's current position.

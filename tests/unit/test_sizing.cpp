@@ -79,6 +79,15 @@ double mean_edge(const MeshData& m, Where where, Label label = 0) {
     return edges.empty() ? 0.0 : sum / edges.size();
 }
 
+/// A distance-field spec: l_B at the interfaces, l_V farthest from them.
+std::shared_ptr<SizingSpec> distance_spec(double boundary, double volume, int grid) {
+    auto spec = std::make_shared<SizingSpec>();
+    spec->boundary = boundary;
+    spec->volume = volume;
+    spec->distance_grid = grid;
+    return spec;
+}
+
 RemeshOptions quick_options(std::shared_ptr<const SizingSpec> spec) {
     RemeshOptions o;
     o.sizing_spec = std::move(spec);
@@ -232,11 +241,7 @@ TEST(DistanceField, RelativeSizesFollowTable3) {
 
 TEST(DistanceField, AdaptiveRemeshIsFineAtTheBoundaryAndCoarseInside) {
     const MeshData box = unit_box(8);
-    auto spec = std::make_shared<SizingSpec>();
-    spec->boundary = 0.08;
-    spec->volume = 0.4;
-    spec->distance_grid = 32;
-    const RemeshResult r = remesh(box, quick_options(spec));
+    const RemeshResult r = remesh(box, quick_options(distance_spec(0.08, 0.4, 32)));
     ASSERT_TRUE(r.summary.sizing_stats);
     const double near = mean_edge(r.mesh, [](const Vec3& x) {
         return std::min({x.x(), x.y(), x.z(), 1 - x.x(), 1 - x.y(), 1 - x.z()}) < 0.03;
@@ -257,16 +262,12 @@ TEST(DistanceField, GradedFieldsGetMoreIterationsByDefault) {
     // for a sizing field (here sizes 0.1 .. 0.4 on the grid: 2 more); a
     // caller's count is kept as given.
     const MeshData box = unit_box(6);
-    auto spec = std::make_shared<SizingSpec>();
-    spec->boundary = 0.1;
-    spec->volume = 0.4;
-    spec->distance_grid = 16;
     auto iterations = [](const RemeshResult& r) {
         return std::count_if(r.summary.phases.begin(), r.summary.phases.end(),
                              [](const RemeshPhaseStats& p) { return p.phase == "iteration"; });
     };
     RemeshOptions graded;
-    graded.sizing_spec = spec;
+    graded.sizing_spec = distance_spec(0.1, 0.4, 16);
     graded.cycles = 0;
     const RemeshResult r = remesh(box, graded);
     ASSERT_TRUE(r.summary.sizing_stats);
