@@ -25,6 +25,13 @@ std::size_t FeatureCurves::num_segments() const {
     return n;
 }
 
+std::vector<std::array<Vec3, 2>> FeatureCurves::all_segments() const {
+    std::vector<std::array<Vec3, 2>> all;
+    all.reserve(num_segments());
+    for (const auto& [key, c] : curves_) all.insert(all.end(), c.segments.begin(), c.segments.end());
+    return all;
+}
+
 std::uint64_t FeatureCurves::cell_key(const Vec3& x) const {
     const Vec3 c = (x - origin_) / cell_;
     return pack(static_cast<std::int64_t>(std::floor(c.x())), static_cast<std::int64_t>(std::floor(c.y())),

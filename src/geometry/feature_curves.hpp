@@ -25,6 +25,8 @@ public:
     /// unknown or has no segment within a few cells of x.
     std::optional<Vec3> project(const std::vector<Label>& labels, const Vec3& x) const;
     std::size_t num_segments() const;
+    /// The segments of every junction, junction by junction.
+    std::vector<std::array<Vec3, 2>> all_segments() const;
 
 private:
     struct Curve {

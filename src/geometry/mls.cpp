@@ -5,10 +5,13 @@
 // mls_sampling.cpp, projection operators in mls_projection.cpp.
 #include "geometry/mls_internal.hpp"
 
+#include "geometry/closest_point.hpp"
+
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 namespace mavr {
 
@@ -60,6 +63,30 @@ InterfaceModel make_model(detail::InterfaceSamples&& s, double support_factor) {
     return m;
 }
 
+/// Flags the samples within kCreaseReach supports of a crease segment.
+void mark_near_creases(InterfaceModel& m, std::span<const std::array<Vec3, 2>> creases) {
+    const double r = MlsOptions::kCreaseReach * m.support;
+    if (creases.empty() || m.positions.empty() || !(r > 0.0)) return;
+    m.near_crease.assign(m.positions.size(), 0);
+    bool any = false;
+    for (const auto& [p, q] : creases) {
+        // Boxes of side 2r along the segment, a step of r apart, cover its
+        // r-neighbourhood.
+        const int steps = int(std::min(1e6, std::ceil((q - p).norm() / r)));
+        for (int k = 0; k <= steps; ++k) {
+            const Vec3 c = p + (q - p) * (steps > 0 ? double(k) / steps : 0.0);
+            m.grid.for_each_range(c - Vec3::Constant(r), c + Vec3::Constant(r), [&](std::uint32_t begin, std::uint32_t end) {
+                for (std::uint32_t i = begin; i < end; ++i)
+                    if (!m.near_crease[i] && (closest_on_segment(m.positions[i], p, q) - m.positions[i]).norm() < r) {
+                        m.near_crease[i] = 1;
+                        any = true;
+                    }
+            });
+        }
+    }
+    if (!any) m.near_crease = {};
+}
+
 /// Keys only (Projection::None): has() answers, nothing is sampled.
 std::vector<InterfaceModel> keys_only(const std::vector<BoundaryFacet>& facets) {
     std::vector<InterfaceKey> keys;
@@ -96,6 +123,7 @@ MlsModel MlsModel::build(const std::vector<Vec3>& points, const std::vector<Boun
     for (auto& s : sampled) {
         impl.samples += s.positions.size();
         impl.interfaces.push_back(make_model(std::move(s), pss ? options.pss_support : options.hpss_support));
+        if (!pss) mark_near_creases(impl.interfaces.back(), options.creases);
     }
     std::vector<std::vector<BoundaryFacet>> by_interface(impl.interfaces.size());
     for (const BoundaryFacet& f : facets)
@@ -109,17 +137,24 @@ Projection MlsModel::projection() const { return impl_->projection; }
 
 bool MlsModel::has(InterfaceKey key) const { return impl_->find(key) != nullptr; }
 
-std::optional<Vec3> MlsModel::project(const Vec3& p, InterfaceKey key) const {
-    const std::optional<MlsPoint> q = project_with_normal(p, key);
+std::optional<Vec3> MlsModel::project(const Vec3& p, InterfaceKey key, const Vec3& facing) const {
+    const std::optional<MlsPoint> q = project_with_normal(p, key, facing);
     if (!q) return std::nullopt;
     return q->position;
 }
 
-std::optional<MlsPoint> MlsModel::project_with_normal(const Vec3& p, InterfaceKey key) const {
+std::optional<MlsPoint> MlsModel::project_with_normal(const Vec3& p, InterfaceKey key, const Vec3& facing) const {
     if (impl_->projection == Projection::None) return std::nullopt;
     const InterfaceModel* m = impl_->find(key);
     if (!m) return std::nullopt;
-    return detail::project_onto(*m, p, {impl_->projection, impl_->reach});
+    detail::ProjectionParams params{impl_->projection, impl_->reach};
+    if (!m->near_crease.empty() && facing.squaredNorm() > 0.0) {
+        params.facing = facing.normalized();
+        params.min_facing_cos = std::cos(kFacingAngleDegrees * std::numbers::pi / 180.0);
+        if (std::optional<MlsPoint> q = detail::project_onto(*m, p, params)) return q;
+        params = {impl_->projection, impl_->reach};
+    }
+    return detail::project_onto(*m, p, params);
 }
 
 double MlsModel::support(InterfaceKey key) const {

@@ -62,6 +62,14 @@ struct MlsOptions {
     /// than 30 degrees (creases) do not lift. Removes the chordal bias of flat
     /// facets (about edge^2 / 8R inwards on a sphere of radius R).
     bool phong_samples = true;
+    /// The feature curves of the input (tagged creases, 1-junctions): the
+    /// samples within kCreaseReach supports of one are the only ones
+    /// project()'s `facing` may leave out. Elsewhere all samples are fitted:
+    /// their blend is what smooths a coarse, untagged polygonal input
+    /// (octopus-low 1x: 1.4e-2 from the input with the blend, 1.9-2.7e-2
+    /// facing everywhere).
+    std::span<const std::array<Vec3, 2>> creases = {};
+    static constexpr double kCreaseReach = 2.0;
 };
 
 /// A point of an MLS surface and the surface's unit normal there, oriented
@@ -92,9 +100,23 @@ public:
     /// "Near": within MlsOptions::reach * support(key). The key may name the
     /// labels in either order. Const and free of shared state: safe to call
     /// from several threads at once.
-    std::optional<Vec3> project(const Vec3& p, InterfaceKey key) const;
+    ///
+    /// `facing`, when not zero, is the normal of the remeshed interface at p
+    /// (oriented from the lower label to the higher one): then the samples
+    /// near a crease (MlsOptions::creases) whose normal departs from it by
+    /// more than kFacingAngleDegrees are left out of the fit (HPSS; PSS fits
+    /// a staircase, whose normals are the axes, and ignores it), so that a
+    /// point beside a crease goes onto its own side's surface instead of a
+    /// blend of both sides, which bulges out of a convex crease (the
+    /// self-intersecting ring's box ends: at 0.5x 1.3e-2 from the input with
+    /// the blend, 4e-3 without projection). Where no sample is left within
+    /// reach, all of them are fitted.
+    std::optional<Vec3> project(const Vec3& p, InterfaceKey key, const Vec3& facing = Vec3::Zero()) const;
     /// Same, with the MLS surface's normal at the projected point (lo -> hi).
-    std::optional<MlsPoint> project_with_normal(const Vec3& p, InterfaceKey key) const;
+    std::optional<MlsPoint> project_with_normal(const Vec3& p, InterfaceKey key,
+                                                const Vec3& facing = Vec3::Zero()) const;
+    /// The largest angle between `facing` and the normal of a fitted sample.
+    static constexpr double kFacingAngleDegrees = 40.0;
     /// The kernel support h of the interface (0 when absent): the smoothing
     /// scale of its surface.
     double support(InterfaceKey key) const;

@@ -43,11 +43,18 @@ struct InterfaceModel {
     PointGrid grid;        ///< cells of side 2h
     std::vector<Vec3> positions;
     std::vector<Eigen::Vector3f> normals;
+    /// 1 for the samples within MlsOptions::kCreaseReach supports of a
+    /// crease (empty: none is).
+    std::vector<std::uint8_t> near_crease;
 };
 
 struct ProjectionParams {
     Projection method = Projection::Hpss;  ///< Pss or Hpss
     double reach = 4.0;                    ///< MlsOptions::reach
+    /// Not zero: the samples near a crease with normal . facing <
+    /// min_facing_cos are left out (MlsModel::project's `facing`).
+    Vec3 facing = Vec3::Zero();
+    double min_facing_cos = -1.0;
 };
 
 /// Iterative projection of p onto the interface's MLS surface; nullopt when

@@ -65,8 +65,11 @@ struct Moments {
 /// kMethod: which moments (Pss: w, p, n; Hpss: also p.n, p.p); with
 /// `covariance`, also sum w y y^T (the PSS fallback).
 template <Projection kMethod, bool kCovariance = false>
-Moments gather(const InterfaceModel& m, const Vec3& x, double h) {
+Moments gather(const InterfaceModel& m, const Vec3& x, double h, const ProjectionParams& params) {
     Moments s;
+    const bool filter = params.facing.squaredNorm() > 0.0 && !m.near_crease.empty();
+    const Eigen::Vector3f facing = params.facing.cast<float>();
+    const float min_cos = static_cast<float>(params.min_facing_cos);
     const double inv_h = 1.0 / h;
     const Vec3 r = Vec3::Constant(h);
     m.grid.for_each_range(x - r, x + r, [&](std::uint32_t begin, std::uint32_t end) {
@@ -74,6 +77,7 @@ Moments gather(const InterfaceModel& m, const Vec3& x, double h) {
             const Vec3 y = (m.positions[i] - x) * inv_h;
             const double d2 = y.squaredNorm();
             if (d2 >= 1.0) continue;
+            if (filter && m.near_crease[i] && m.normals[i].dot(facing) < min_cos) continue;
             const double t = (1.0 - d2) * (1.0 - d2);
             const double w = t * t;
             const Vec3 n = m.normals[i].cast<double>();
@@ -153,11 +157,11 @@ std::optional<Step> hpss_step(const Moments& s) {
 }
 
 template <Projection kMethod>
-Step fit(const InterfaceModel& m, const Vec3& x, double h) {
-    const Moments s = gather<kMethod>(m, x, h);
+Step fit(const InterfaceModel& m, const Vec3& x, double h, const ProjectionParams& params) {
+    const Moments s = gather<kMethod>(m, x, h, params);
     if (!(s.w > 0.0)) return {};
     std::optional<Step> step = kMethod == Projection::Pss ? pss_step(s) : hpss_step(s);
-    if (!step && kMethod == Projection::Pss) step = pss_covariance_step(gather<kMethod, true>(m, x, h));
+    if (!step && kMethod == Projection::Pss) step = pss_covariance_step(gather<kMethod, true>(m, x, h, params));
     if (!step) return {};
     step->weight = s.w;
     return *step;
@@ -176,20 +180,24 @@ Vec3 aitken(const Vec3& step, const Vec3& previous) {
 }
 
 template <Projection kMethod>
-std::optional<MlsPoint> iterate(const InterfaceModel& m, const Vec3& p, double reach) {
+std::optional<MlsPoint> iterate(const InterfaceModel& m, const Vec3& p, const ProjectionParams& params) {
     const double h = m.support;
-    const double max_h = std::max(1.0, reach) * h;
+    // Facing a side: that side's samples within the support itself, or no
+    // projection (the caller then fits all samples): a widened support would
+    // reach for the facing samples of other parts of the surface.
+    const bool facing = params.facing.squaredNorm() > 0.0;
+    const double max_h = facing ? h : std::max(1.0, params.reach) * h;
     Vec3 x = p;
     Vec3 normal = Vec3::Zero();
     std::optional<Vec3> previous;  // the last plain step, when not extrapolated
     for (int it = 0; it < kMaxIterations; ++it) {
         double hk = h;
-        Step step = fit<kMethod>(m, x, hk);
+        Step step = fit<kMethod>(m, x, hk, params);
         while (!(step.ok && step.weight >= kMinWeight) && hk < max_h) {
             hk = std::min(2.0 * hk, max_h);  // sparse or off the surface: widen
-            step = fit<kMethod>(m, x, hk);
+            step = fit<kMethod>(m, x, hk, params);
         }
-        if (!step.ok) return std::nullopt;  // nothing within reach (or degenerate)
+        if (!step.ok || (facing && step.weight < kMinWeight)) return std::nullopt;  // nothing within reach (or degenerate)
         const Vec3 move = step.y * hk;
         normal = step.normal;
         if (move.norm() < kStepTolerance * h && hk == h) {
@@ -208,8 +216,8 @@ std::optional<MlsPoint> iterate(const InterfaceModel& m, const Vec3& p, double r
 std::optional<MlsPoint> project_onto(const InterfaceModel& model, const Vec3& p, const ProjectionParams& params) {
     if (model.positions.empty() || !(model.support > 0.0)) return std::nullopt;
     switch (params.method) {
-        case Projection::Pss: return iterate<Projection::Pss>(model, p, params.reach);
-        case Projection::Hpss: return iterate<Projection::Hpss>(model, p, params.reach);
+        case Projection::Pss: return iterate<Projection::Pss>(model, p, params);
+        case Projection::Hpss: return iterate<Projection::Hpss>(model, p, params);
         default: return std::nullopt;
     }
 }

@@ -42,7 +42,7 @@ std::optional<Vec3> project_on_model(const OpContext& ctx, const VertexStar& sta
     switch (ctx.kind(star.v)) {
         case VertexKind::Surface:
             if (!ctx.mls || star.labels.size() != 2) return std::nullopt;
-            return ctx.mls->project(p, InterfaceKey{star.labels[0], star.labels[1]});
+            return ctx.mls->project(p, InterfaceKey{star.labels[0], star.labels[1]}, interface_normal(ctx.mesh, star));
         case VertexKind::Feature: {
             if (!ctx.curves) return std::nullopt;
             std::int32_t tag = 0;  // a tagged polyline's vertices go onto that input polyline

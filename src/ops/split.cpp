@@ -11,8 +11,32 @@
 #include <algorithm>
 #include <array>
 #include <optional>
+#include <span>
 
 namespace mavr::ops {
+
+namespace {
+
+// Twice the area-weighted normal of the edge's facets between the labels lo
+// and hi, oriented from lo to hi (the MLS model's orientation): the facets
+// of lo's tets of the shell through a and b whose other side is hi.
+Vec3 edge_interface_normal(const TetMesh& mesh, std::span<const TetId> shell, VertexId a, VertexId b, Label lo) {
+    Vec3 n = Vec3::Zero();
+    for (TetId t : shell) {
+        if (mesh.label(t) != lo) continue;
+        const int ia = mesh.local_index(t, a), ib = mesh.local_index(t, b);
+        for (int i = 0; i < 4; ++i) {
+            if (i == ia || i == ib || mesh.label(mesh.neighbor(t, i)) == lo) continue;
+            const auto& k = kTetFace[i];
+            const Vec3 &p0 = mesh.position(mesh.vertex(t, k[0])), &p1 = mesh.position(mesh.vertex(t, k[1])),
+                       &p2 = mesh.position(mesh.vertex(t, k[2]));
+            n += (p1 - p0).cross(p2 - p0);
+        }
+    }
+    return n;
+}
+
+}  // namespace
 
 SplitFailure split_edge(OpContext& ctx, VertexId a, VertexId b, TetId start, const SplitOptions& options,
                         VertexId* created) {
@@ -44,7 +68,9 @@ SplitFailure split_edge(OpContext& ctx, VertexId a, VertexId b, TetId start, con
         for (TetId t : shell) labels.push_back(mesh.label(t));
         std::sort(labels.begin(), labels.end());
         labels.erase(std::unique(labels.begin(), labels.end()), labels.end());
-        if (labels.size() == 2 && ctx.mls) projected = ctx.mls->project(m, InterfaceKey{labels[0], labels[1]});
+        if (labels.size() == 2 && ctx.mls)
+            projected = ctx.mls->project(m, InterfaceKey{labels[0], labels[1]},
+                                         edge_interface_normal(mesh, shell, a, b, labels[0]));
         else if (labels.size() >= 3 && ctx.curves) projected = ctx.curves->project(labels, m);
     }
     // Each tet (.. a .. b ..) becomes (.. m .. b ..) and (.. a .. m ..): the

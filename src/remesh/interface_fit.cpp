@@ -77,7 +77,9 @@ public:
             for (int k = 0; k < 3; ++k) c[k] = f[k] == v_ ? p : ctx_.mesh.position(f[k]);
             triangles.emplace_back(point(c[0]), point(c[1]), point(c[2]));
             const Vec3 centroid = (c[0] + c[1] + c[2]) / 3.0;
-            if (const std::optional<Vec3> q = ctx_.mls->project(centroid, key_)) error = std::max(error, (*q - centroid).norm());
+            const Vec3 facing = (c[1] - c[0]).cross(c[2] - c[0]);  // outward of key.lo's tet: lo -> hi
+            if (const std::optional<Vec3> q = ctx_.mls->project(centroid, key_, facing))
+                error = std::max(error, (*q - centroid).norm());
         }
         for (const Vec3& s : samples) {
             double d2 = std::numeric_limits<double>::infinity();

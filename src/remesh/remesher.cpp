@@ -637,16 +637,18 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
     if (options.protect_boundaries)
         for (auto& k : kinds)
             if (k != VertexKind::Volume) k = VertexKind::Corner;
-    const MlsModel mls = [&] {
-        if (reference_mesh) return reference_mls(*reference_mesh, mesh, {.projection = options.projection});
-        std::vector<Vec3> points(mesh.vertex_capacity());
-        for (std::size_t v = 0; v < points.size(); ++v) points[v] = mesh.position(VertexId(v));
-        return MlsModel::build(points, boundary_facets(mesh), {.projection = options.projection});
-    }();
-    summary.projection = projection_name(mls.projection());
     const FeatureCurves curves =
         reference_mesh ? reference_feature_curves(*reference_mesh, mesh, &feature_prep.tags, feature_prep.curve_geometry)
                        : feature_curves(mesh, &feature_prep.tags, feature_prep.curve_geometry);
+    const MlsModel mls = [&] {
+        const std::vector<std::array<Vec3, 2>> creases = curves.all_segments();
+        const MlsOptions mls_options{.projection = options.projection, .creases = creases};
+        if (reference_mesh) return reference_mls(*reference_mesh, mesh, mls_options);
+        std::vector<Vec3> points(mesh.vertex_capacity());
+        for (std::size_t v = 0; v < points.size(); ++v) points[v] = mesh.position(VertexId(v));
+        return MlsModel::build(points, boundary_facets(mesh), mls_options);
+    }();
+    summary.projection = projection_name(mls.projection());
     {
         std::size_t count[4] = {0, 0, 0, 0};
         for (std::size_t v = 0; v < kinds.size(); ++v)

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <map>
@@ -65,11 +66,9 @@ Surface icosphere(int n, double radius, InterfaceKey key = {1, 2}, bool lo_to_hi
 /// The boundary of the voxels (side h) whose centre lies in the ball of
 /// radius r at the origin: two triangles per boundary voxel face. Label 1
 /// inside, 0 outside; faces wound outwards, i.e. from 1 to 0 (lo_to_hi false).
-Surface voxel_ball(double r, double h) {
-    const int n = int(std::ceil(r / h)) + 2;  // voxels -n .. n-1 per axis
-    auto inside = [&](int i, int j, int k) {
-        return Vec3((i + 0.5) * h, (j + 0.5) * h, (k + 0.5) * h).norm() < r;
-    };
+/// The boundary of the voxels (side h, indices -n .. n-1 per axis) that
+/// `inside(i, j, k)` selects, as voxel_ball.
+template <class Inside> Surface voxel_set(int n, double h, Inside inside) {
     Surface s;
     std::map<std::array<int, 3>, std::uint32_t> index;
     auto vertex = [&](int i, int j, int k) {
@@ -103,6 +102,21 @@ Surface voxel_ball(double r, double h) {
                     }
             }
     return s;
+}
+
+Surface voxel_ball(double r, double h) {
+    const int n = int(std::ceil(r / h)) + 2;
+    return voxel_set(n, h, [&](int i, int j, int k) {
+        return Vec3((i + 0.5) * h, (j + 0.5) * h, (k + 0.5) * h).norm() < r;
+    });
+}
+
+/// The cube [-1, 1]^3 as the boundary of 2n x 2n x 2n voxels: flat faces
+/// meeting at 90-degree creases, label 1 inside.
+Surface voxel_cube(int n) {
+    return voxel_set(n + 1, 1.0 / n, [&](int i, int j, int k) {
+        return std::max({std::abs(i + 0.5), std::abs(j + 0.5), std::abs(k + 0.5)}) < n;
+    });
 }
 
 /// An irregular, planar triangulation of [0,1]^2 at height z.
@@ -340,6 +354,43 @@ TEST(Mls, PssSmoothsTheVoxelStaircase) {
     }
     EXPECT_LT(worst, 25.0);
     EXPECT_LT(mean, 10.0);
+}
+
+// HPSS blends the tangent planes of the samples in its support: beside a
+// convex crease it extrapolates the other side's plane and bulges out. Facing
+// the point's own side (the remeshed facets' normal), only that side's
+// samples near the crease are fitted: the point goes onto its plane. Away
+// from the creases, or without creases given to the model, facing changes
+// nothing.
+TEST(Mls, FacingKeepsACreaseSharp) {
+    const Surface s = voxel_cube(8);
+    std::vector<std::array<Vec3, 2>> edges;  // the cube's 12 edges
+    for (int axis = 0; axis < 3; ++axis)
+        for (double u : {-1.0, 1.0})
+            for (double w : {-1.0, 1.0}) {
+                Vec3 p, q;
+                p[axis] = -1.0, q[axis] = 1.0;
+                p[(axis + 1) % 3] = q[(axis + 1) % 3] = u;
+                p[(axis + 2) % 3] = q[(axis + 2) % 3] = w;
+                edges.push_back({p, q});
+            }
+    const MlsModel m = MlsModel::build(s.points, s.facets, {.projection = Projection::Hpss, .creases = edges});
+    const MlsModel blind = MlsModel::build(s.points, s.facets, {.projection = Projection::Hpss});
+    const double h = m.support({0, 1});
+    const Vec3 inward(-1, 0, 0);  // the face x = 1, oriented from label 0 (outside) to 1
+    double bulge = 0.0;
+    for (double from_crease : {0.1, 0.3, 0.6}) {
+        const Vec3 p(1.0 + 0.1 * h, 1.0 - from_crease * h, 0.3);
+        const Vec3 blended = m.project(p, {0, 1}).value();
+        const Vec3 sided = m.project(p, {0, 1}, inward).value();
+        bulge = std::max(bulge, blended.x() - 1.0);
+        EXPECT_NEAR(sided.x(), 1.0, 1e-3 * h) << from_crease;
+        EXPECT_LT(sided.y(), 1.0) << from_crease;
+        EXPECT_EQ(blind.project(p, {0, 1}, inward), blended) << "no creases given";
+    }
+    const Vec3 centre(1.0 + 0.1 * h, 0.0, 0.3);  // farther than kCreaseReach supports from every edge
+    EXPECT_EQ(m.project(centre, {0, 1}, inward), m.project(centre, {0, 1}));
+    EXPECT_GT(bulge, 0.02 * h) << "the blend bulges (else this test shows nothing)";
 }
 
 TEST(Mls, NothingNearbyGivesNullopt) {
