@@ -108,7 +108,9 @@ INSTANTIATE_TEST_SUITE_P(
     SharedInputs, RemeshRefereed,
     ::testing::Values(RemeshCase{"meshes/cgal_sphere.mesh", "--size-rel 1", 20.0},
                       RemeshCase{"meshes/cleaver_spheres.mesh", "--size-rel 1", 15.0},
-                      RemeshCase{"meshes/selfintersecting_ring.mesh", "--size-rel 1", 15.0},
+                      // the ring's box ends: 1.5e-2 when the MLS blended both sides of their
+                      // creases (meshcheck's floor on it: 6.8e-3)
+                      RemeshCase{"meshes/selfintersecting_ring.mesh", "--size-rel 1", 15.0, 0.01},
                       RemeshCase{"meshes/ircad_tets_labled.mesh", "--size-rel 1", 5.0},
                       RemeshCase{"images/cleaver_spheres_argmax.inr.gz", "--size 2", 15.0},
                       RemeshCase{"images/12323.inr", "--size 100", 5.0, 0.5}),  // 2x2x2 voxels: smoothing moves up to a voxel
