@@ -78,6 +78,34 @@ struct RemeshPhaseStats {
     double split_seconds = 0.0, collapse_seconds = 0.0, flip_seconds = 0.0, smooth_seconds = 0.0;
 };
 
+/// One place where tets stayed under the minimum angle: the tets there that
+/// share vertices.
+struct LowQualityPlace {
+    Vec3 center = Vec3::Zero();    ///< the mean of its tets' centroids
+    std::size_t tets = 0;
+    double min_dihedral = 180.0;   ///< degrees
+    /// Its longest tet edge over the local target: under 1, the place's tets
+    /// are smaller than the target asks (input features closer than it).
+    double size = 0.0;
+    /// Every vertex of its tets lies on an interface, a 1-junction or a
+    /// corner: the input's feature complex fixes their shape.
+    bool on_features = false;
+};
+
+/// The material tets left under the minimum angle after sliver removal, and
+/// why (Faraj et al. 2016, section 6: input features smaller than the target
+/// force small angles, because the feature complex is kept exactly).
+struct LowQualitySummary {
+    double threshold = 0.0;        ///< degrees (RemeshOptions::min_angle)
+    std::size_t tets = 0;          ///< material tets under it
+    std::size_t on_features = 0;   ///< of them, with every vertex on the feature complex
+    std::size_t on_junctions = 0;  ///< of them, with every vertex on a 1-junction or a corner
+    std::size_t not_remeshed = 0;  ///< of them, in materials left as they were (--labels)
+    std::size_t places = 0;        ///< groups of such tets sharing vertices
+    std::vector<LowQualityPlace> worst;  ///< the worst places first, at most kReported
+    static constexpr std::size_t kReported = 10;
+};
+
 struct RemeshSummary {
     std::vector<RemeshPhaseStats> phases;
     std::size_t input_tets = 0, output_tets = 0;
@@ -91,6 +119,7 @@ struct RemeshSummary {
     /// (reason -> count; "none" counts the collapses done): shows what keeps
     /// short edges in the mesh.
     std::map<std::string, std::size_t> collapse_attempts;
+    LowQualitySummary low_quality;
     double seconds = 0.0;
 };
 

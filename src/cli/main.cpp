@@ -58,9 +58,17 @@ nlohmann::json summary_json(const RemeshSummary& s) {
                           {"operation_seconds",
                            {{"split", p.split_seconds}, {"collapse", p.collapse_seconds}, {"flip", p.flip_seconds},
                             {"smooth", p.smooth_seconds}}}});
+    const LowQualitySummary& q = s.low_quality;
+    nlohmann::json places = nlohmann::json::array();
+    for (const LowQualityPlace& p : q.worst)
+        places.push_back({{"center", {p.center.x(), p.center.y(), p.center.z()}}, {"tets", p.tets},
+                          {"min_dihedral", p.min_dihedral}, {"size_over_target", p.size}, {"on_features", p.on_features}});
+    const nlohmann::json low_quality = {{"threshold_deg", q.threshold}, {"tets", q.tets}, {"on_features", q.on_features},
+                                        {"on_junctions", q.on_junctions}, {"not_remeshed", q.not_remeshed},
+                                        {"places", q.places}, {"worst_places", places}};
     return {{"target_edge_length", s.target_edge_length}, {"imaginary_layer", s.imaginary_layer},
             {"projection", s.projection}, {"features", s.features}, {"phases", phases},
-            {"collapse_attempts", s.collapse_attempts}, {"seconds", s.seconds}};
+            {"collapse_attempts", s.collapse_attempts}, {"low_quality", low_quality}, {"seconds", s.seconds}};
 }
 
 // ---- info ------------------------------------------------------------------

@@ -11,4 +11,4 @@ set_target_properties(mavr-tetgen PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_
 target_compile_definitions(mavr_lib PRIVATE MAVR_TETGEN_WORKER="$<TARGET_FILE:mavr-tetgen>")
 add_dependencies(mavr_lib mavr-tetgen)
 # the feature complex and the remeshing driver
-target_sources(mavr_lib PRIVATE feature_complex.cpp interface_fit.cpp remesher.cpp sliver_removal.cpp)
+target_sources(mavr_lib PRIVATE feature_complex.cpp interface_fit.cpp low_quality.cpp remesher.cpp sliver_removal.cpp)

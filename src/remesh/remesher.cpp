@@ -20,6 +20,7 @@
 #include "remesh/feature_complex.hpp"
 #include "remesh/imaginary_layer.hpp"
 #include "remesh/interface_fit.hpp"
+#include "remesh/low_quality.hpp"
 #include "remesh/sliver_removal.hpp"
 
 #include <mavr/remesh.hpp>
@@ -748,6 +749,9 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
                 .flips = st.flips, .moves = st.moves},
                start);
     }
+
+    summary.low_quality = find_low_quality(ctx, options.min_angle);
+    progress.line("{}", describe(summary.low_quality));
 
     // (to_mesh_data numbers densely; the feature export below needs the
     // remesher's vertex ids)

@@ -365,6 +365,34 @@ TEST(SizingCli, GradedMeshHasFewerTetsAndReportsTheLocalTarget) {
     EXPECT_TRUE(meshcheck("compare " + in.string() + " " + graded.string())["topology_preserved"].get<bool>());
 }
 
+// Issue 3: the tets left under --min-angle are reported, counted as the
+// referee counts them, with the places they are in.
+TEST(RemeshCli, ReportsTheTetsLeftUnderTheMinimumAngle) {
+    REQUIRE_SHARED();
+    const fs::path dir = temp_dir();
+    const fs::path in = kShared / "data/meshes/ircad_tets_labled.mesh";
+    const fs::path out = dir / "out.mesh", rep = dir / "out.json";
+    const CommandResult r = run(kMavr + " remesh " + in.string() + " -o " + out.string() +
+                                " --size-rel 1 --min-angle 20 --report " + rep.string());
+    ASSERT_EQ(r.status, 0) << r.out;
+    std::ifstream f(rep);
+    const auto q = nlohmann::json::parse(f)["remesh"]["low_quality"];
+    const auto stats = meshcheck("stats " + out.string());
+    ASSERT_TRUE(stats.is_object());
+    EXPECT_EQ(q["threshold_deg"].get<double>(), 20.0);
+    EXPECT_EQ(q["tets"].get<std::size_t>(), stats["tets_min_dihedral_below"]["20"].get<std::size_t>()) << q.dump();
+    EXPECT_LE(q["on_features"].get<std::size_t>(), q["tets"].get<std::size_t>());
+    std::size_t in_places = 0;
+    double previous = 0.0;
+    for (const auto& p : q["worst_places"]) {
+        in_places += p["tets"].get<std::size_t>();
+        EXPECT_GE(p["min_dihedral"].get<double>(), previous) << "worst first";
+        previous = p["min_dihedral"].get<double>();
+    }
+    if (q["places"].get<std::size_t>() <= q["worst_places"].size()) EXPECT_EQ(in_places, q["tets"].get<std::size_t>());
+    EXPECT_NE(r.out.find("quality: "), std::string::npos) << r.out;
+}
+
 TEST(SizingCli, BadSizingInputsAreClearErrors) {
     REQUIRE_SHARED();
     const fs::path dir = temp_dir();

@@ -13,6 +13,7 @@
 #include "ops/split.hpp"
 #include "remesh/feature_complex.hpp"
 #include "remesh/interface_fit.hpp"
+#include "remesh/low_quality.hpp"
 #include "remesh/sliver_removal.hpp"
 
 #include <mavr/quality.hpp>
@@ -1145,4 +1146,37 @@ TEST(SliverRemoval, FeatureVerticesSlideAlongTheirCurve) {
     EXPECT_NEAR(p.y(), 2.0, 1e-12);
     EXPECT_LT(p.z(), 2.3) << "the feature vertex did not slide back";
     EXPECT_GT(worst_material_dihedral(f.mesh), before);
+}
+
+// ---- low-quality report (remesh/low_quality.cpp) ----------------------------
+
+// The tets under the angle are counted, with those whose every vertex is on
+// the feature complex, and grouped into places (here one: they share
+// vertices) reported worst first.
+TEST(LowQuality, CountsTheTetsUnderTheAngleAndWhatHoldsThem) {
+    Fixture f(cube_grid(2, [](int, int, int) { return 1; }));
+    EXPECT_EQ(find_low_quality(f.ctx, 25.0).tets, 0u);
+    // the corner tets of the 5-tet cubes have 54.7-degree dihedral angles
+    const LowQualitySummary s = find_low_quality(f.ctx, 60.0);
+    std::size_t bad = 0, on_features = 0;
+    f.mesh.for_each_tet([&](TetId t) {
+        if (f.mesh.label(t) <= 0) return;
+        const auto c = f.mesh.corners(t);
+        if (min_dihedral_degrees(c[0], c[1], c[2], c[3]) >= 60.0) return;
+        ++bad;
+        bool all = true;
+        for (int k = 0; k < 4; ++k) all = all && f.ctx.kind(f.mesh.vertex(t, k)) != VertexKind::Volume;
+        on_features += all ? 1 : 0;
+    });
+    ASSERT_GT(bad, 0u);
+    EXPECT_EQ(s.tets, bad);
+    EXPECT_EQ(s.on_features, on_features);
+    EXPECT_LT(on_features, bad) << "the grid's centre vertex (a volume vertex) is on some of them";
+    EXPECT_EQ(s.not_remeshed, 0u);
+    ASSERT_EQ(s.places, 1u);
+    ASSERT_EQ(s.worst.size(), 1u);
+    EXPECT_EQ(s.worst[0].tets, bad);
+    EXPECT_FALSE(s.worst[0].on_features);
+    EXPECT_NEAR(s.worst[0].min_dihedral, 54.7356, 1e-3);
+    EXPECT_NE(describe(s).find(std::to_string(bad) + " tets under 60 degrees"), std::string::npos) << describe(s);
 }
