@@ -1,4 +1,5 @@
 #include "cli/input.hpp"
+#include "cli/validators.hpp"
 
 #include <mavr/io.hpp>
 
@@ -41,7 +42,7 @@ void ImageInputOptions::add_to(CLI::App& app) {
                    "Image input: the voxel value that is background (default 0; Cleaver's mickey.nrrd uses 1)");
     app.add_flag("--no-crop", no_crop, "Image input: mesh the whole image box, not just the labeled region");
     app.add_option("--margin", margin, "Image input: background voxels kept around the labeled region (default 1)")
-        ->check(CLI::NonNegativeNumber);
+        ->check(cli::non_negative());
     app.add_option("--relabel", relabel, "Image input: change labels first, e.g. 84=85,3=0");
     app.add_option("--drop-labels", drop_labels, "Image input: labels turned into background, e.g. 3,4");
 }

@@ -5,6 +5,7 @@
 // non-zero exit code; outputs are written atomically.
 #include "cli/cleanup_options.hpp"
 #include "cli/input.hpp"
+#include "cli/validators.hpp"
 #include "io/atomic_file.hpp"
 
 #include <mavr/features.hpp>
@@ -83,7 +84,7 @@ struct InfoCommand {
         app->add_option("input", input, "Tet mesh (.mesh .meshb .vtu .vtk .msh) or label image (.inr[.gz] .nii[.gz] .nrrd .nhdr .mha .mhd)")
             ->required();
         app->add_option("--target", target, "Target edge length: also report the fraction of edges in [4/5, 4/3] of it")
-            ->check(CLI::PositiveNumber);
+            ->check(cli::positive());
         image.add_to(*app);
         outputs.add_to(*app);
         app->callback([this] { run(); });
@@ -202,9 +203,9 @@ struct RemeshCommand {
         app->add_option("--iterations", options.iterations,
                         "Split/collapse/flip/smooth iterations (default 5; with a sizing field whose sizes span a "
                         "factor R, 5 + ceil(log2 R))")
-            ->check(CLI::NonNegativeNumber);
+            ->check(CLI::Range(0, 1000));
         app->add_option("--cycles", options.cycles, "Cycles after the iterations: collapse, flip, smooth, no splits (default 3)")
-            ->check(CLI::NonNegativeNumber);
+            ->check(CLI::Range(0, 1000));
         app->add_option("--min-angle", options.min_angle,
 "Quality bound in degrees (default 25): collapses and moves may lower the local minimum dihedral "
                         "angle only while it stays above it")
@@ -238,14 +239,14 @@ struct RemeshCommand {
                         "regions whose common border is smoother are merged (0: keep every proxy)")
             ->check(CLI::Range(0.0, 180.0));
         app->add_option("--vsa-proxies", options.features.vsa_proxies, "VSA: number of proxies (default: error bound)")
-            ->check(CLI::PositiveNumber);
+            ->check(cli::positive());
         app->add_option("--vsa-error", options.features.vsa_error,
                         "VSA: L2,1 error per unit area at which proxy insertion stops (default 0.02)")
-            ->check(CLI::PositiveNumber);
+            ->check(cli::positive());
         app->add_option("--min-crease-length", options.features.min_crease_length,
                         "Detected creases that dangle or close on themselves and are shorter than this many target "
                         "edge lengths are dropped: below the output's resolution (default 1; 0 keeps every crease)")
-            ->check(CLI::NonNegativeNumber);
+            ->check(cli::non_negative());
         app->add_flag("--no-open-creases", no_open_creases,
                       "angle: drop crease edges that do not separate two regions (default: kept as polylines)");
         app->add_option("--feature-curves", feature_curves,

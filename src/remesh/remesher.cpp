@@ -28,10 +28,13 @@
 #include <mavr/tet_mesh.hpp>
 
 #include <fmt/format.h>
+
+#include <unistd.h>
 #include <fmt/ostream.h>
 
 #include <algorithm>
 #include <chrono>
+#include <limits>
 #include <cmath>
 #include <map>
 #include <memory>
@@ -253,6 +256,46 @@ std::size_t smooth_pass(ops::OpContext& ctx) {
             if (ctx.kind(v) == kind && ops::smooth_vertex(ctx, v, scratch) == ops::SmoothResult::Moved) ++moves;
         });
     return moves;
+}
+
+/// Refuses a target the machine cannot mesh: the tets it asks for, at least
+/// the materials' volume over that of a regular tet of the local target (at
+/// each input tet's centroid) and the interfaces' area over that of an
+/// equilateral triangle of it (at each facet's centroid: a graded field's
+/// small sizes are there), against the 32-bit tet index and the physical
+/// memory at kBytesPerTet (measured peaks: 230-270 bytes per output tet on
+/// tinyBoxt and hand at 0.5x). Without it, --size 1e-9 on a unit sphere split
+/// until the machine ran out of memory.
+void check_feasible(const TetMesh& mesh, const SizingFunction& target, std::optional<double> uniform) {
+    constexpr double kBytesPerTet = 200.0;
+    const double regular = 1.0 / (6.0 * std::sqrt(2.0));  // volume of the regular tet of edge 1
+    const double equilateral = std::sqrt(3.0) / 4.0;       // area of the equilateral triangle of edge 1
+    double volume_tets = 0.0, facet_tets = 0.0;
+    mesh.for_each_tet([&](TetId t) {
+        const Label label = mesh.label(t);
+        if (label <= 0) return;
+        const auto c = mesh.corners(t);
+        const double volume = std::abs((c[1] - c[0]).dot((c[2] - c[0]).cross(c[3] - c[0]))) / 6.0;
+        const double l = target((c[0] + c[1] + c[2] + c[3]) / 4.0);
+        volume_tets += volume / (regular * l * l * l);
+        for (int i = 0; i < 4; ++i) {
+            const Label other = mesh.label(mesh.neighbor(t, i));
+            if (other == label || (other > 0 && other < label)) continue;  // each interface facet once
+            const Vec3 &a = c[kTetFace[i][0]], &b = c[kTetFace[i][1]], &d = c[kTetFace[i][2]];
+            const double lf = target((a + b + d) / 3.0);
+            facet_tets += 0.5 * (b - a).cross(d - a).norm() / (equilateral * lf * lf);
+        }
+    });
+    const double tets = std::max(volume_tets, facet_tets);
+    const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
+    const double memory = pages > 0 && page > 0 ? double(pages) * double(page) : 0.0;
+    const double index_limit = double(std::numeric_limits<std::uint32_t>::max() - 1);
+    if (!(tets < index_limit) || (memory > 0 && !(tets * kBytesPerTet < memory)))
+        throw Error(fmt::format("remesh: the target edge length{} asks for about {:.3g} tets (the materials' volume "
+                                "over that of a regular tet of the target), needing about {:.3g} GiB; this machine "
+                                "has {:.1f} GiB and a mesh at most {:.3g} tets: choose a larger size",
+                                uniform ? fmt::format(" {:g}", *uniform) : std::string(" field"), tets,
+                                tets * kBytesPerTet / double(1ull << 30), memory / double(1ull << 30), index_limit));
 }
 
 double min_dihedral(const TetMesh& mesh) {
@@ -623,6 +666,7 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
         target = [uniform](const Vec3&) { return uniform; };
         uniform_target = uniform;
     }
+    check_feasible(mesh, target, uniform_target);
     summary.sizing = target;
     // Features (issue 5): creases label the imaginary tets, user polylines become tagged edges.
     RunFeatures run_features = prepare_run_features(mesh, data, options, target, progress);

@@ -275,6 +275,26 @@ TEST(Errors, WrongOptionsAreRejected) {
         const CommandResult r = run(kMavr + " " + args);
         EXPECT_NE(r.status, 0) << args << "\n" << r.out;
     }
+    // the message names the option and the value or the rule, and no output is left
+    const fs::path dir = temp_dir();
+    const std::string out = (dir / "never.mesh").string();
+    const std::pair<std::string, std::string> cases[] = {
+        {"--size 1 --iterations -1", "--iterations: Value -1 not in range 0 to 1000"},
+        {"--size 1 --cycles 100000000", "not in range 0 to 1000"},
+        {"--size 1 --min-crease-length -2", "--min-crease-length: must be a number >= 0 (got -2)"},
+        {"--size 1 --vsa-proxies 0", "--vsa-proxies: must be a positive number (got 0)"},
+        {"--size 1e-9", "the target edge length 1e-09 asks for about"},
+        {"--size-boundary 1e-9 --size-volume 1e-8", "choose a larger size"},
+    };
+    for (const auto& [args, message] : cases) {
+        const CommandResult r = run(kMavr + " remesh " + in + " -o " + out + " " + args);
+        EXPECT_NE(r.status, 0) << args;
+        EXPECT_NE(r.out.find(message), std::string::npos) << args << "\n" << r.out;
+        EXPECT_FALSE(fs::exists(out)) << args;
+    }
+    const CommandResult info = run(kMavr + " info " + in + " --target inf");
+    EXPECT_NE(info.status, 0);
+    EXPECT_NE(info.out.find("--target: must be a positive number (got inf)"), std::string::npos) << info.out;
 }
 
 TEST(RemeshCli, LabelsOptionLeavesTheOtherMaterialsUntouched) {
