@@ -286,6 +286,8 @@ void check_feasible(const TetMesh& mesh, const SizingFunction& target, std::opti
             facet_tets += 0.5 * (b - a).cross(d - a).norm() / (equilateral * lf * lf);
         }
     });
+    if (!(volume_tets > 0.0))
+        throw Error("remesh: the input's material tets have no volume (every one is flat): nothing to remesh");
     const double tets = std::max(volume_tets, facet_tets);
     const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
     const double memory = pages > 0 && page > 0 ? double(pages) * double(page) : 0.0;

@@ -292,6 +292,14 @@ TEST(Errors, WrongOptionsAreRejected) {
         EXPECT_NE(r.out.find(message), std::string::npos) << args << "\n" << r.out;
         EXPECT_FALSE(fs::exists(out)) << args;
     }
+    // a mesh whose only tet is flat has nothing to remesh
+    const fs::path flat = dir / "flat.mesh";
+    std::ofstream(flat) << "MeshVersionFormatted 2\nDimension 3\nVertices\n4\n0 0 0 0\n1 0 0 0\n2 0 0 0\n0 0 1 0\n"
+                           "Tetrahedra\n1\n1 2 3 4 1\nEnd\n";
+    const CommandResult f = run(kMavr + " remesh " + flat.string() + " -o " + out + " --size 0.5");
+    EXPECT_NE(f.status, 0);
+    EXPECT_NE(f.out.find("no volume"), std::string::npos) << f.out;
+    EXPECT_FALSE(fs::exists(out));
     const CommandResult info = run(kMavr + " info " + in + " --target inf");
     EXPECT_NE(info.status, 0);
     EXPECT_NE(info.out.find("--target: must be a positive number (got inf)"), std::string::npos) << info.out;
