@@ -36,6 +36,7 @@ import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import hausdorff_floor  # noqa: E402  (bench/hausdorff_floor.py)
+import score_targets  # noqa: E402  (bench/score_targets.py)
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 DATA = "/work/shared/data"
@@ -492,6 +493,8 @@ def main(argv):
 
     if args.markdown:
         print(markdown(rows))
+        if "mavr" in tools and "cgal" in tools:  # issue 3's targets, counted
+            print("\n" + "\n".join("- " + line for line in score_targets.score(rows)))
     if args.json:
         with open(args.json, "w") as f:
             json.dump({"date": started.isoformat(timespec="seconds"),
