@@ -7,9 +7,11 @@
 #include "ops/smooth.hpp"
 #include "ops/split.hpp"
 
+#include <mavr/predicates.hpp>
 #include <mavr/quality.hpp>
 
 #include <algorithm>
+#include <optional>
 #include <numeric>
 
 namespace mavr {
@@ -110,6 +112,83 @@ bool try_split(OpContext& ctx, TetId t, VertexStar& star, std::vector<TetId>& sh
     ops::smooth_vertex(ctx, created, star, ops::MoveAcceptance::Improving);
     return true;
 }
+
+}  // namespace
+
+namespace {
+
+// The worst quality of the shell of (a, b) split by a vertex at p (the
+// stellar subdivision split_edge makes); -1 when a tet would not be positive.
+double split_quality(const TetMesh& mesh, const std::vector<TetId>& shell, VertexId a, VertexId b, const Vec3& p) {
+    double worst = 1.0;
+    for (TetId u : shell) {
+        const auto c = mesh.corners(u);
+        auto lower = c, upper = c;
+        lower[mesh.local_index(u, b)] = p;
+        upper[mesh.local_index(u, a)] = p;
+        if (orient3d(lower[0], lower[1], lower[2], lower[3]) <= 0 || orient3d(upper[0], upper[1], upper[2], upper[3]) <= 0)
+            return -1.0;
+        worst = std::min({worst, min_sin_dihedral(lower), min_sin_dihedral(upper)});
+    }
+    return worst;
+}
+
+}  // namespace
+
+bool split_relocated(OpContext& ctx, TetId t, VertexStar& star, std::vector<TetId>& shell) {
+    TetMesh& mesh = ctx.mesh;
+    for (const auto& edge : kTetEdge) {
+        const VertexId a = mesh.vertex(t, edge[0]), b = mesh.vertex(t, edge[1]);
+        mesh.edge_shell(a, b, t, shell);
+        const bool interior = std::all_of(shell.begin(), shell.end(), [&](TetId u) {
+            return mesh.label(u) == mesh.label(t) && ctx.editable(u);
+        });
+        if (!interior) continue;
+        double before = 1.0, shortest = 1e300;
+        Vec3 ring = Vec3::Zero();
+        for (TetId u : shell) {
+            const auto c = mesh.corners(u);
+            before = std::min(before, min_sin_dihedral(c));
+            for (const auto& e : kTetEdge) shortest = std::min(shortest, (c[e[0]] - c[e[1]]).norm());
+            for (VertexId w : mesh.vertices(u))
+                if (w != a && w != b) ring += mesh.position(w) / (2.0 * double(shell.size()));
+        }
+        // No needle the collapses would take back (a squashed grid at the
+        // target of its short edges: split, collapsed, split again): no new
+        // edge short for its target, unless the shell already has one (input
+        // features smaller than the target), then none under half its shortest.
+        auto no_needle = [&](const Vec3& p) {
+            for (TetId u : shell)
+                for (VertexId w : mesh.vertices(u)) {
+                    const Vec3& q = mesh.position(w);
+                    const double short_edge = 0.8 * ctx.target_at(p, q);
+                    if ((p - q).norm() < (shortest < short_edge ? 0.5 * shortest : short_edge)) return false;
+                }
+            return true;
+        };
+        const Vec3 m = 0.5 * (mesh.position(a) + mesh.position(b));
+        double best = before + ctx.quality.flip_gain;
+        std::optional<Vec3> best_point;
+        for (double w : {0.0, 0.25, 0.5}) {
+            const Vec3 p = m + w * (ring - m);
+            if (!no_needle(p)) continue;
+            if (const double q = split_quality(mesh, shell, a, b, p); q > best) {
+                best = q;
+                best_point = p;
+            }
+        }
+        if (!best_point) continue;
+        VertexId created;
+        if (ops::split_edge(ctx, a, b, t, {}, &created) != ops::SplitFailure::None) continue;
+        build_star(mesh, created, star, ctx.tags);  // the new vertex's ball: the planned tets
+        ops::try_move(ctx, star, *best_point, ops::MoveAcceptance::Improving);
+        ops::smooth_vertex(ctx, created, star, ops::MoveAcceptance::Improving);
+        return true;
+    }
+    return false;
+}
+
+namespace {
 
 // A feature vertex slides along its 1-junction towards either of its two
 // feature neighbours, a fraction of the tet's mean edge, back on the input's
@@ -220,6 +299,7 @@ SliverStats remove_slivers(OpContext& ctx, double min_angle_degrees, bool bounda
             else if (try_collapse(ctx, t)) ++stats.collapses;
             else if (try_split(ctx, t, star, shell)) ++stats.splits;
             else if (try_moves(ctx, t, star)) ++stats.moves;
+            else if (split_relocated(ctx, t, star, shell)) ++stats.splits;
             else done = false;
             if (!done) continue;
             ++improved;

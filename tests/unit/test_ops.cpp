@@ -1111,17 +1111,23 @@ TEST(SliverRemoval, NeedlesAreTetsWithAnEdgeShortForTheTarget) {
     // third of their longest (1.4) and flat. With the target 1, that edge is
     // short: a needle, collapsed; with the target 0.3 it is not (a graded
     // mesh's boundary edges next to its long interior ones look the same):
-    // no collapse, whatever else sliver removal does.
+    // no grid vertex is collapsed away, whatever else sliver removal does
+    // (its splits' new vertices may go again).
     for (const double target : {1.0, 0.3}) {
         MeshData grid = cube_grid(4, [](int, int, int) { return 1; });
         for (auto& p : grid.points) p.z() *= 0.3;
         Fixture f(grid, target);
+        const std::size_t grid_vertices = grid.points.size();
         const SliverStats stats = remove_slivers(f.ctx, 30.0);
         f.expect_valid_and_same_topology();
-        if (target == 1.0)
+        std::size_t alive = 0;
+        for (std::size_t v = 0; v < grid_vertices; ++v) alive += f.mesh.is_alive(VertexId(v)) ? 1 : 0;
+        if (target == 1.0) {
             EXPECT_GT(stats.collapses, 0u);
-        else
-            EXPECT_EQ(stats.collapses, 0u);
+            EXPECT_LT(alive, grid_vertices);
+        } else {
+            EXPECT_EQ(alive, grid_vertices);
+        }
     }
 }
 
@@ -1179,4 +1185,39 @@ TEST(LowQuality, CountsTheTetsUnderTheAngleAndWhatHoldsThem) {
     EXPECT_FALSE(s.worst[0].on_features);
     EXPECT_NEAR(s.worst[0].min_dihedral, 54.7356, 1e-3);
     EXPECT_NE(describe(s).find(std::to_string(bad) + " tets under 60 degrees"), std::string::npos) << describe(s);
+}
+
+// A sliver inside a bipyramid, every vertex on the boundary: its interior
+// diagonal split at the midpoint leaves two halves as flat as it was; with the
+// new vertex moved towards the ring the shell's worst tet improves.
+TEST(SliverRemoval, SplitWithTheNewVertexOffTheEdgeLiftsASliver) {
+    MeshData data;
+    data.points = {Vec3(1, 0, 0.05), Vec3(0, 1, 0), Vec3(-1, 0, 0.05), Vec3(0, -1, 0), Vec3(0, 0, 1), Vec3(0, 0, -1)};
+    const std::uint32_t a = 0, b = 1, c = 2, d = 3, e = 4, f = 5;
+    for (std::array<std::uint32_t, 4> t : {std::array{a, c, b, d}, std::array{a, c, b, e}, std::array{a, c, d, e},
+                                           std::array{b, d, a, f}, std::array{b, d, c, f}}) {
+        const auto& p = data.points;
+        if ((p[t[1]] - p[t[0]]).dot((p[t[2]] - p[t[0]]).cross(p[t[3]] - p[t[0]])) < 0) std::swap(t[2], t[3]);
+        data.tets.push_back(t);
+        data.tet_labels.push_back(1);
+    }
+    Fixture fx(data);
+    const double before = worst_material_dihedral(fx.mesh);
+    ASSERT_LT(before, 10.0);
+    TetId sliver;
+    fx.mesh.for_each_tet([&](TetId t) {
+        if (fx.mesh.label(t) <= 0) return;
+        const auto v = fx.mesh.vertices(t);
+        const bool has_e = std::find(v.begin(), v.end(), VertexId(e)) != v.end();
+        const bool has_f = std::find(v.begin(), v.end(), VertexId(f)) != v.end();
+        if (!has_e && !has_f) sliver = t;
+    });
+    ASSERT_TRUE(sliver.valid());
+    VertexStar star;
+    std::vector<TetId> shell;
+    const std::size_t vertices = fx.mesh.num_vertices();
+    ASSERT_TRUE(split_relocated(fx.ctx, sliver, star, shell));
+    fx.expect_valid_and_same_topology();
+    EXPECT_EQ(fx.mesh.num_vertices(), vertices + 1);
+    EXPECT_GT(worst_material_dihedral(fx.mesh), before + 5.0);
 }
