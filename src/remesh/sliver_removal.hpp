@@ -39,12 +39,14 @@ struct SliverStats {
 /// edges (every tet around it of t's label, editable), whatever its length,
 /// is split with the new vertex at the best of the midpoint and the points a
 /// quarter and half of the way from it to the centroid of the edge's ring,
-/// when that raises the worst tet of the shell; the new vertex is then
-/// smoothed. A midpoint alone leaves a sliver's halves as flat as it was.
+/// when that raises the worst tet of the shell and makes no needle (no new
+/// edge short for its target, unless the shell has one: then none under half
+/// the shell's shortest); the new vertex is then smoothed. A midpoint alone
+/// leaves a sliver's halves as flat as it was.
 /// The 31 runs of the main benchmark: unchanged where no tet stayed under 30
 /// degrees; cleaver_spheres graded with gradation 1.5 25.7 -> 30.0 degrees,
 /// the argmax image at 4 voxels 25.1 -> 26.0, ircad_tets_labled tets under
-/// 25 degrees 16 -> 7 at 1x and 184 -> 58 at 2x. Returns whether it split.
+/// 25 degrees 16 -> 7 at 1x and 184 -> 55 at 2x. Returns whether it split.
 bool split_relocated(ops::OpContext& ctx, TetId t, VertexStar& star, std::vector<TetId>& shell);
 
 /// `boundary_flips`: whether interface edges may be flipped (off with
