@@ -115,7 +115,7 @@ public:
     /// Same, with the MLS surface's normal at the projected point (lo -> hi).
     std::optional<MlsPoint> project_with_normal(const Vec3& p, InterfaceKey key,
                                                 const Vec3& facing = Vec3::Zero()) const;
-    /// The largest angle between `facing` and the normal of a fitted sample.
+    /// The largest angle between `facing` and the normal of a fitted sample near a crease.
     static constexpr double kFacingAngleDegrees = 40.0;
     /// The kernel support h of the interface (0 when absent): the smoothing
     /// scale of its surface.
