@@ -9,28 +9,25 @@
 
 namespace mavr::cli {
 
-/// Accepts a number > 0 (finite).
-inline CLI::Validator positive() {
+/// Accepts a finite number that `accept` admits; else "must be `rule` (got s)".
+template <class Accept> CLI::Validator finite_number(Accept accept, const std::string& rule, const std::string& name) {
     return CLI::Validator(
-        [](std::string& s) -> std::string {
+        [accept, rule](std::string& s) -> std::string {
             double v = 0;
-            if (!CLI::detail::lexical_cast(s, v) || !std::isfinite(v) || !(v > 0))
-                return "must be a positive number (got " + s + ")";
+            if (!CLI::detail::lexical_cast(s, v) || !std::isfinite(v) || !accept(v)) return "must be " + rule + " (got " + s + ")";
             return {};
         },
-        "POSITIVE");
+        name);
+}
+
+/// Accepts a number > 0 (finite).
+inline CLI::Validator positive() {
+    return finite_number([](double v) { return v > 0; }, "a positive number", "POSITIVE");
 }
 
 /// Accepts a number >= 0 (finite).
 inline CLI::Validator non_negative() {
-    return CLI::Validator(
-        [](std::string& s) -> std::string {
-            double v = 0;
-            if (!CLI::detail::lexical_cast(s, v) || !std::isfinite(v) || !(v >= 0))
-                return "must be a number >= 0 (got " + s + ")";
-            return {};
-        },
-        "NONNEGATIVE");
+    return finite_number([](double v) { return v >= 0; }, "a number >= 0", "NONNEGATIVE");
 }
 
 }  // namespace mavr::cli

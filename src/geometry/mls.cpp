@@ -150,7 +150,8 @@ std::optional<MlsPoint> MlsModel::project_with_normal(const Vec3& p, InterfaceKe
     detail::ProjectionParams params{impl_->projection, impl_->reach};
     if (!m->near_crease.empty() && facing.squaredNorm() > 0.0) {
         params.facing = facing.normalized();
-        params.min_facing_cos = std::cos(kFacingAngleDegrees * std::numbers::pi / 180.0);
+        static const double min_facing_cos = std::cos(kFacingAngleDegrees * std::numbers::pi / 180.0);
+        params.min_facing_cos = min_facing_cos;
         if (std::optional<MlsPoint> q = detail::project_onto(*m, p, params)) return q;
         params = {impl_->projection, impl_->reach};
     }

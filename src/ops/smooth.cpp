@@ -38,11 +38,13 @@ Vec3 interface_normal(const TetMesh& mesh, const VertexStar& star) {
     return len > 0 ? Vec3(n / len) : Vec3::Zero();
 }
 
-std::optional<Vec3> project_on_model(const OpContext& ctx, const VertexStar& star, const Vec3& p) {
+std::optional<Vec3> project_on_model(const OpContext& ctx, const VertexStar& star, const Vec3& p,
+                                     const std::optional<Vec3>& facing) {
     switch (ctx.kind(star.v)) {
         case VertexKind::Surface:
             if (!ctx.mls || star.labels.size() != 2) return std::nullopt;
-            return ctx.mls->project(p, InterfaceKey{star.labels[0], star.labels[1]}, interface_normal(ctx.mesh, star));
+            return ctx.mls->project(p, InterfaceKey{star.labels[0], star.labels[1]},
+                                    facing ? *facing : interface_normal(ctx.mesh, star));
         case VertexKind::Feature: {
             if (!ctx.curves) return std::nullopt;
             std::int32_t tag = 0;  // a tagged polyline's vertices go onto that input polyline
@@ -56,9 +58,10 @@ std::optional<Vec3> project_on_model(const OpContext& ctx, const VertexStar& sta
     return std::nullopt;
 }
 
-Vec3 project_on_interface(const OpContext& ctx, const VertexStar& star, const Vec3& p) {
+Vec3 project_on_interface(const OpContext& ctx, const VertexStar& star, const Vec3& p,
+                          const std::optional<Vec3>& facing) {
     if (ctx.kind(star.v) != VertexKind::Surface) return p;
-    return project_on_model(ctx, star, p).value_or(p);
+    return project_on_model(ctx, star, p, facing).value_or(p);
 }
 
 namespace {
@@ -135,7 +138,7 @@ std::optional<Vec3> surface_target(const OpContext& ctx, const VertexStar& star)
     const Vec3& x = ctx.mesh.position(star.v);
     const Vec3 d = *balanced - x;
     const Vec3 n = interface_normal(ctx.mesh, star);
-    return project_on_interface(ctx, star, x + d - d.dot(n) * n);
+    return project_on_interface(ctx, star, x + d - d.dot(n) * n, n);
 }
 
 // Volume vertices: the optimal Delaunay triangulation point (Chen and Xu,
@@ -308,9 +311,10 @@ bool optimize_vertex(OpContext& ctx, const VertexStar& star) {
         }
         if (const double n = g.norm(); n > 0) direction += g / n;
     }
+    std::optional<Vec3> normal;
     if (kind == VertexKind::Surface) {
-        const Vec3 normal = interface_normal(mesh, star);
-        direction -= direction.dot(normal) * normal;
+        normal = interface_normal(mesh, star);
+        direction -= direction.dot(*normal) * *normal;
     }
     if (!(direction.norm() > 1e-12)) return false;
     direction.normalize();
@@ -320,7 +324,7 @@ bool optimize_vertex(OpContext& ctx, const VertexStar& star) {
     const std::optional<double> hold = sharp_hold(ctx, star, ctx.deviation.move);
     for (double step : {0.2, 0.1, 0.05, 0.02}) {
         Vec3 target = x + step * mean_edge * direction;
-        if (kind == VertexKind::Surface) target = project_on_interface(ctx, star, target);
+        if (kind == VertexKind::Surface) target = project_on_interface(ctx, star, target, normal);
         if (!within_hold(ctx, star, x, target, hold)) continue;
         const double q = ball_quality(mesh, star, target);
         if (q > worst + ctx.quality.flip_gain) {

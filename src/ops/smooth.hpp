@@ -37,10 +37,15 @@ SmoothResult smooth_vertex(OpContext& ctx, VertexId v, VertexStar& scratch,
 /// Where p is on the input's model of star.v's stratum: the MLS surface of a
 /// surface vertex's 2-junction, the input curve of a feature vertex (its
 /// tagged polyline, else its 1-junction); nullopt for corners and volume
-/// vertices, without a model, or where the model has no point near p.
-std::optional<Vec3> project_on_model(const OpContext& ctx, const VertexStar& star, const Vec3& p);
+/// vertices, without a model, or where the model has no point near p. A
+/// surface vertex's MLS fit faces its interface normal (MlsModel::project):
+/// `facing` when given (interface_normal(mesh, star), for callers that have
+/// it), else computed here.
+std::optional<Vec3> project_on_model(const OpContext& ctx, const VertexStar& star, const Vec3& p,
+                                     const std::optional<Vec3>& facing = std::nullopt);
 /// Projects p onto the 2-junction of a surface vertex (identity otherwise).
-Vec3 project_on_interface(const OpContext& ctx, const VertexStar& star, const Vec3& p);
+Vec3 project_on_interface(const OpContext& ctx, const VertexStar& star, const Vec3& p,
+                          const std::optional<Vec3>& facing = std::nullopt);
 /// The unit normal of the interface at a surface vertex (lo -> hi label).
 Vec3 interface_normal(const TetMesh& mesh, const VertexStar& star);
 

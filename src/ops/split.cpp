@@ -27,10 +27,7 @@ Vec3 edge_interface_normal(const TetMesh& mesh, std::span<const TetId> shell, Ve
         const int ia = mesh.local_index(t, a), ib = mesh.local_index(t, b);
         for (int i = 0; i < 4; ++i) {
             if (i == ia || i == ib || mesh.label(mesh.neighbor(t, i)) == lo) continue;
-            const auto& k = kTetFace[i];
-            const Vec3 &p0 = mesh.position(mesh.vertex(t, k[0])), &p1 = mesh.position(mesh.vertex(t, k[1])),
-                       &p2 = mesh.position(mesh.vertex(t, k[2]));
-            n += (p1 - p0).cross(p2 - p0);
+            n += face_normal(mesh, t, i);
         }
     }
     return n;

@@ -81,6 +81,15 @@ void build_star(const TetMesh& mesh, VertexId v, VertexStar& star, const EdgeTag
 /// (callers that walked the ball for a cheaper test first).
 void complete_star(const TetMesh& mesh, VertexStar& star, const EdgeTags* tags = nullptr);
 
+/// Face i of t (the one opposite its vertex i): its normal, twice its area
+/// long, outward of t.
+inline Vec3 face_normal(const TetMesh& mesh, TetId t, int i) {
+    const auto& k = kTetFace[i];
+    const Vec3 &p0 = mesh.position(mesh.vertex(t, k[0])), &p1 = mesh.position(mesh.vertex(t, k[1])),
+               &p2 = mesh.position(mesh.vertex(t, k[2]));
+    return (p1 - p0).cross(p2 - p0);
+}
+
 /// Calls f(n) for each boundary facet around star.v that is a face of a tet
 /// of the lowest label of S(v), with its normal n (not normalised: twice the
 /// area) oriented outward of that tet, from the lowest label to the higher
@@ -92,10 +101,7 @@ template <class F> void for_each_lower_facet_normal(const TetMesh& mesh, const V
         const int iv = mesh.local_index(t, star.v);
         for (int i = 0; i < 4; ++i) {
             if (i == iv || mesh.label(mesh.neighbor(t, i)) == lo) continue;
-            const auto& k = kTetFace[i];
-            const Vec3 &p0 = mesh.position(mesh.vertex(t, k[0])), &p1 = mesh.position(mesh.vertex(t, k[1])),
-                       &p2 = mesh.position(mesh.vertex(t, k[2]));
-            f(Vec3((p1 - p0).cross(p2 - p0)));
+            f(face_normal(mesh, t, i));
         }
     }
 }

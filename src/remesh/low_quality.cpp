@@ -43,12 +43,11 @@ LowQualitySummary find_low_quality(const ops::OpContext& ctx, double min_angle) 
     LowQualitySummary out;
     out.threshold = min_angle;
     std::vector<Bad> bad;
-    for (std::size_t i = 0; i < mesh.tet_capacity(); ++i) {
-        const TetId t(i);
-        if (!mesh.is_alive(t) || !ctx.is_material(t)) continue;
+    mesh.for_each_tet([&](TetId t) {
+        if (!ctx.is_material(t)) return;
         const auto c = mesh.corners(t);
         const double angle = min_dihedral_degrees(c[0], c[1], c[2], c[3]);
-        if (!(angle < min_angle)) continue;
+        if (!(angle < min_angle)) return;
         bool on_features = true, on_junctions = true;
         for (int k = 0; k < 4; ++k) {
             const VertexKind kind = ctx.kind(mesh.vertex(t, k));
@@ -63,7 +62,7 @@ LowQualitySummary find_low_quality(const ops::OpContext& ctx, double min_angle) 
         out.on_junctions += on_junctions ? 1 : 0;
         out.not_remeshed += ctx.editable(t) ? 0 : 1;
         bad.push_back({t, angle, size, on_features});
-    }
+    });
     Places places(bad.size());
     std::unordered_map<std::uint32_t, std::size_t> first_at;  // vertex -> the first bad tet on it
     for (std::size_t i = 0; i < bad.size(); ++i)
@@ -71,16 +70,11 @@ LowQualitySummary find_low_quality(const ops::OpContext& ctx, double min_angle) 
             const auto [it, fresh] = first_at.emplace(mesh.vertex(bad[i].tet, k).index(), i);
             if (!fresh) places.join(i, it->second);
         }
-    std::unordered_map<std::size_t, LowQualityPlace> by_root;
-    std::vector<std::size_t> roots;  // in order of first tet: deterministic
+    std::unordered_map<std::size_t, std::size_t> place_of;  // root -> its place in out.worst (first tet order)
     for (std::size_t i = 0; i < bad.size(); ++i) {
-        const std::size_t r = places.find(i);
-        auto [it, fresh] = by_root.try_emplace(r);
-        LowQualityPlace& p = it->second;
-        if (fresh) {
-            roots.push_back(r);
-            p.on_features = true;
-        }
+        const auto [it, fresh] = place_of.try_emplace(places.find(i), out.worst.size());
+        if (fresh) out.worst.push_back({.on_features = true});
+        LowQualityPlace& p = out.worst[it->second];
         const auto c = mesh.corners(bad[i].tet);
         p.center += (c[0] + c[1] + c[2] + c[3]) / 4.0;
         ++p.tets;
@@ -88,12 +82,8 @@ LowQualitySummary find_low_quality(const ops::OpContext& ctx, double min_angle) 
         p.size = std::max(p.size, bad[i].size);
         p.on_features = p.on_features && bad[i].on_features;
     }
-    out.places = roots.size();
-    for (std::size_t r : roots) {
-        LowQualityPlace p = by_root[r];
-        p.center /= double(p.tets);
-        out.worst.push_back(p);
-    }
+    out.places = out.worst.size();
+    for (LowQualityPlace& p : out.worst) p.center /= double(p.tets);
     std::stable_sort(out.worst.begin(), out.worst.end(),
                      [](const LowQualityPlace& a, const LowQualityPlace& b) { return a.min_dihedral < b.min_dihedral; });
     if (out.worst.size() > LowQualitySummary::kReported) out.worst.resize(LowQualitySummary::kReported);

@@ -28,14 +28,14 @@
 #include <mavr/tet_mesh.hpp>
 
 #include <fmt/format.h>
+#include <fmt/ostream.h>
 
 #include <unistd.h>
-#include <fmt/ostream.h>
 
 #include <algorithm>
 #include <chrono>
-#include <limits>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <memory>
 #include <ostream>

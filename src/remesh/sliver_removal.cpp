@@ -11,8 +11,8 @@
 #include <mavr/quality.hpp>
 
 #include <algorithm>
-#include <optional>
 #include <numeric>
+#include <optional>
 
 namespace mavr {
 
@@ -76,6 +76,22 @@ bool try_collapse(OpContext& ctx, TetId t) {
     return ops::collapse_edge(ctx, a, b, {.check_edge_length = false}) == ops::CollapseFailure::None;
 }
 
+// The worst quality of the shell of (a, b) split by a vertex at p (the
+// stellar subdivision split_edge makes); -1 when a tet would not be positive.
+double split_quality(const TetMesh& mesh, const std::vector<TetId>& shell, VertexId a, VertexId b, const Vec3& p) {
+    double worst = 1.0;
+    for (TetId u : shell) {
+        const auto c = mesh.corners(u);
+        auto lower = c, upper = c;
+        lower[mesh.local_index(u, b)] = p;
+        upper[mesh.local_index(u, a)] = p;
+        if (orient3d(lower[0], lower[1], lower[2], lower[3]) <= 0 || orient3d(upper[0], upper[1], upper[2], upper[3]) <= 0)
+            return -1.0;
+        worst = std::min({worst, min_sin_dihedral(lower), min_sin_dihedral(upper)});
+    }
+    return worst;
+}
+
 // Caps and wedges on a long interior edge (smoothing can stretch an edge
 // after the last split pass, and an interior chord between two interface
 // vertices can neither collapse nor flip away): split it at its midpoint when
@@ -94,43 +110,17 @@ bool try_split(OpContext& ctx, TetId t, VertexStar& star, std::vector<TetId>& sh
     if (longest < 0) return false;
     const VertexId a = mesh.vertex(t, kTetEdge[longest][0]), b = mesh.vertex(t, kTetEdge[longest][1]);
     mesh.edge_shell(a, b, t, shell);
-    const Vec3 m = 0.5 * (mesh.position(a) + mesh.position(b));
-    double before = 1.0, after = 1.0;
+    double before = 1.0;
     for (TetId u : shell) {
         if (mesh.label(u) != mesh.label(t)) return false;  // interior edges only (no projection to foresee)
-        auto c = mesh.corners(u);
-        before = std::min(before, min_sin_dihedral(c));
-        const int ia = mesh.local_index(u, a), ib = mesh.local_index(u, b);
-        auto lower = c, upper = c;
-        lower[ib] = m;
-        upper[ia] = m;
-        after = std::min({after, min_sin_dihedral(lower), min_sin_dihedral(upper)});
+        before = std::min(before, min_sin_dihedral(mesh.corners(u)));
     }
-    if (!(after > before + ctx.quality.flip_gain)) return false;
+    const Vec3 m = 0.5 * (mesh.position(a) + mesh.position(b));
+    if (!(split_quality(mesh, shell, a, b, m) > before + ctx.quality.flip_gain)) return false;
     VertexId created;
     if (ops::split_edge(ctx, a, b, t, {}, &created) != ops::SplitFailure::None) return false;
     ops::smooth_vertex(ctx, created, star, ops::MoveAcceptance::Improving);
     return true;
-}
-
-}  // namespace
-
-namespace {
-
-// The worst quality of the shell of (a, b) split by a vertex at p (the
-// stellar subdivision split_edge makes); -1 when a tet would not be positive.
-double split_quality(const TetMesh& mesh, const std::vector<TetId>& shell, VertexId a, VertexId b, const Vec3& p) {
-    double worst = 1.0;
-    for (TetId u : shell) {
-        const auto c = mesh.corners(u);
-        auto lower = c, upper = c;
-        lower[mesh.local_index(u, b)] = p;
-        upper[mesh.local_index(u, a)] = p;
-        if (orient3d(lower[0], lower[1], lower[2], lower[3]) <= 0 || orient3d(upper[0], upper[1], upper[2], upper[3]) <= 0)
-            return -1.0;
-        worst = std::min({worst, min_sin_dihedral(lower), min_sin_dihedral(upper)});
-    }
-    return worst;
 }
 
 }  // namespace
@@ -243,15 +233,16 @@ bool try_moves(OpContext& ctx, TetId t, VertexStar& star) {
         if (ops::optimize_vertex(ctx, star)) return true;
         const auto& f = kTetFace[i];
         Vec3 n = (c[f[2]] - c[f[0]]).cross(c[f[1]] - c[f[0]]).normalized();  // towards v
+        std::optional<Vec3> normal;
         if (kind == VertexKind::Surface) {
-            const Vec3 normal = ops::interface_normal(mesh, star);
-            n = (n - n.dot(normal) * normal);
+            normal = ops::interface_normal(mesh, star);
+            n = (n - n.dot(*normal) * *normal);
             if (n.norm() < 1e-12) continue;
             n.normalize();
         }
         for (double step : {0.2, 0.1, 0.05}) {
             Vec3 target = c[i] + step * mean_edge * n;
-            if (kind == VertexKind::Surface) target = ops::project_on_interface(ctx, star, target);
+            if (kind == VertexKind::Surface) target = ops::project_on_interface(ctx, star, target, normal);
             if (ops::try_move(ctx, star, target, ops::MoveAcceptance::Improving)) return true;
         }
     }
