@@ -1,13 +1,16 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# The shared data and tools: the folder next to the checkout, or wherever the
-# MAVR_SHARED_DIR environment variable points (a clone elsewhere). Tests that
-# need them skip, with a reason, when they are missing.
+# The shared data and tools: wherever the MAVR_SHARED_DIR environment
+# variable points, else the folder next to the checkout, else the project's
+# machines' /work/shared (a clone in a temporary folder). Tests that need them
+# skip, with a reason, when they are missing.
 if(DEFINED ENV{MAVR_SHARED_DIR})
   set(_mavr_shared_default "$ENV{MAVR_SHARED_DIR}")
-else()
+elseif(EXISTS "${CMAKE_SOURCE_DIR}/../shared/data" OR NOT EXISTS "/work/shared/data")
   set(_mavr_shared_default "${CMAKE_SOURCE_DIR}/../shared")
+else()
+  set(_mavr_shared_default "/work/shared")
 endif()
 set(MAVR_SHARED_DIR "${_mavr_shared_default}" CACHE PATH "the project's shared/ folder (data, tools)")
 if(EXISTS "${MAVR_SHARED_DIR}/data/MANIFEST" OR EXISTS "${MAVR_SHARED_DIR}/data")
