@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
+#include <numbers>
 
 namespace mavr {
 
@@ -30,6 +32,82 @@ std::vector<std::array<Vec3, 2>> FeatureCurves::all_segments() const {
     all.reserve(num_segments());
     for (const auto& [key, c] : curves_) all.insert(all.end(), c.segments.begin(), c.segments.end());
     return all;
+}
+
+std::size_t FeatureCurves::num_tips() const {
+    std::size_t n = 0;
+    for (const auto& [key, c] : curves_) n += c.tips.size();
+    return n;
+}
+
+// Tips. The curves are the input's polylines, exact; a remeshed curve vertex
+// is put back on them by a closest-point projection (smoothing: of the
+// midpoint of its curve neighbours; splits: of the edge's midpoint), which
+// rounds a sharp turn of the input curve off by up to the local edge length
+// (cleaver_spheres' 1-2-3 curve turns by 116 degrees at (14, 14, 14): a
+// session's coarse step cut it, and no projection of a midpoint brought it
+// back: 4.6e-2 of the diagonal, twice the direct run). A turn sharper than
+// kTipTurnDegrees is a tip: the remeshed vertex whose curve neighbours are
+// all farther from it (each tip has one such vertex, the curve's vertices
+// being ordered along it) sits on it instead, as long as the move keeps
+// every tet valid and above the quality bound. Not a corner: the vertex may
+// still collapse, and the next smoothing puts a vertex back on the tip.
+std::vector<FeatureCurves::Tip> FeatureCurves::find_tips(const std::vector<std::array<Vec3, 2>>& segments) {
+    const double cos_limit = std::cos(kTipTurnDegrees * std::numbers::pi / 180.0);
+    // The segments at each curve vertex (endpoints shared exactly: they are
+    // the same mesh vertices' positions), as the directions away from it.
+    std::map<std::array<double, 3>, std::vector<Vec3>> away;
+    for (const auto& [p, q] : segments) {
+        if (p == q) continue;
+        away[{p.x(), p.y(), p.z()}].push_back(q - p);
+        away[{q.x(), q.y(), q.z()}].push_back(p - q);
+    }
+    std::vector<Tip> tips;
+    for (const auto& [x, d] : away) {
+        if (d.size() != 2) continue;  // an end or a branching: a corner already
+        const double cos_turn = -d[0].dot(d[1]) / (d[0].norm() * d[1].norm());
+        if (cos_turn < cos_limit) tips.push_back({Vec3(x[0], x[1], x[2])});
+    }
+    return tips;
+}
+
+void FeatureCurves::clear_tips_if(const std::function<bool(const std::vector<Label>&)>& aliased) {
+    for (auto& [key, c] : curves_)
+        if (aliased(key)) {
+            c.tips.clear();
+            c.tip_grid.clear();
+        }
+}
+
+std::optional<Vec3> FeatureCurves::tip_between(const std::vector<Label>& labels, const Vec3& x, const Vec3& a,
+                                              const Vec3& b, double reach) const {
+    const auto it = curves_.find(labels);
+    if (it == curves_.end() || it->second.tips.empty() || !(reach > 0)) return std::nullopt;
+    const Curve& c = it->second;
+    const Tip* best = nullptr;
+    double best_off = -1;
+    auto consider = [&](const Tip& t) {
+        const double d = (t.p - x).squaredNorm();
+        if (d > reach * reach || (t.p - a).squaredNorm() <= d || (t.p - b).squaredNorm() <= d) return;
+        const double off = (t.p - closest_on_segment(t.p, a, b)).squaredNorm();
+        if (off > best_off) {
+            best = &t;
+            best_off = off;
+        }
+    };
+    const Vec3 lo = (x - Vec3::Constant(reach) - origin_) / cell_, hi = (x + Vec3::Constant(reach) - origin_) / cell_;
+    const Vec3 span = hi.array().floor() - lo.array().floor() + 1.0;
+    if (span.prod() > static_cast<double>(c.tips.size())) {  // fewer tips than cells to look in
+        for (const Tip& t : c.tips) consider(t);
+    } else {
+        for (auto i = static_cast<std::int64_t>(std::floor(lo.x())); i <= static_cast<std::int64_t>(std::floor(hi.x())); ++i)
+            for (auto j = static_cast<std::int64_t>(std::floor(lo.y())); j <= static_cast<std::int64_t>(std::floor(hi.y())); ++j)
+                for (auto l = static_cast<std::int64_t>(std::floor(lo.z())); l <= static_cast<std::int64_t>(std::floor(hi.z())); ++l)
+                    if (const auto cell = c.tip_grid.find(pack(i, j, l)); cell != c.tip_grid.end())
+                        for (auto k : cell->second) consider(c.tips[k]);
+    }
+    if (!best) return std::nullopt;
+    return best->p;
 }
 
 std::uint64_t FeatureCurves::cell_key(const Vec3& x) const {
@@ -62,6 +140,9 @@ void FeatureCurves::finalize() {
                     for (auto l = static_cast<std::int64_t>(std::floor(a.z())); l <= static_cast<std::int64_t>(std::floor(b.z())); ++l)
                         c.grid[pack(i, j, l)].push_back(k);
         }
+        c.tips = find_tips(c.segments);
+        c.tip_grid.clear();
+        for (std::uint32_t k = 0; k < c.tips.size(); ++k) c.tip_grid[cell_key(c.tips[k].p)].push_back(k);
     }
 }
 

@@ -8,6 +8,7 @@
 #include <mavr/types.hpp>
 
 #include <array>
+#include <functional>
 #include <map>
 #include <optional>
 #include <unordered_map>
@@ -24,15 +25,35 @@ public:
     /// Closest point of the junction's curves to x, nullopt if the junction is
     /// unknown or has no segment within a few cells of x.
     std::optional<Vec3> project(const std::vector<Label>& labels, const Vec3& x) const;
+    /// The sharp turn of the junction's curves (a curve vertex where the
+    /// curve turns by more than kTipTurnDegrees) that is nearer to x than to
+    /// a and b and within `reach` of x; the farthest from segment ab when
+    /// several are. Where a remeshed curve vertex at x, between its curve
+    /// neighbours a and b, should sit to keep the tip of the input curve (see
+    /// the .cpp).
+    std::optional<Vec3> tip_between(const std::vector<Label>& labels, const Vec3& x, const Vec3& a, const Vec3& b,
+                                    double reach) const;
+    /// Forgets the tips of the junctions (label sets, as in add_segment)
+    /// `aliased` says are voxel staircases: their turns are the voxels', not
+    /// the shape's.
+    void clear_tips_if(const std::function<bool(const std::vector<Label>&)>& aliased);
     std::size_t num_segments() const;
+    std::size_t num_tips() const;
+    static constexpr double kTipTurnDegrees = 60.0;
     /// The segments of every junction, junction by junction.
     std::vector<std::array<Vec3, 2>> all_segments() const;
 
 private:
+    struct Tip {
+        Vec3 p;
+    };
     struct Curve {
         std::vector<std::array<Vec3, 2>> segments;
         std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> grid;
+        std::vector<Tip> tips;
+        std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> tip_grid;
     };
+    static std::vector<Tip> find_tips(const std::vector<std::array<Vec3, 2>>& segments);
     std::uint64_t cell_key(const Vec3& x) const;
     std::map<std::vector<Label>, Curve> curves_;
     double cell_ = 1.0;

@@ -8,6 +8,7 @@
 #include <mavr/predicates.hpp>
 
 #include <algorithm>
+#include <array>
 #include <optional>
 
 namespace mavr::ops {
@@ -25,6 +26,14 @@ double ball_quality(const TetMesh& mesh, const VertexStar& star, const Vec3& p) 
         if (mesh.label(t) > 0) q = std::min(q, min_sin_dihedral(c));
     }
     return q;
+}
+
+// The FeatureCurves key of a feature vertex's curve: a tagged polyline's
+// vertices go onto that input polyline, the others onto their junction's.
+std::vector<Label> curve_key(const VertexStar& star) {
+    for (const auto& n : star.neighbors)
+        if (VertexStar::is_feature_edge(n) && n.tag != 0) return EdgeTags::curve_key(n.tag);
+    return star.labels;
 }
 
 }  // namespace
@@ -45,13 +54,9 @@ std::optional<Vec3> project_on_model(const OpContext& ctx, const VertexStar& sta
             if (!ctx.mls || star.labels.size() != 2) return std::nullopt;
             return ctx.mls->project(p, InterfaceKey{star.labels[0], star.labels[1]},
                                     facing ? *facing : interface_normal(ctx.mesh, star));
-        case VertexKind::Feature: {
+        case VertexKind::Feature:
             if (!ctx.curves) return std::nullopt;
-            std::int32_t tag = 0;  // a tagged polyline's vertices go onto that input polyline
-            for (const auto& n : star.neighbors)
-                if (VertexStar::is_feature_edge(n) && n.tag != 0) tag = n.tag;
-            return ctx.curves->project(tag != 0 ? EdgeTags::curve_key(tag) : star.labels, p);
-        }
+            return ctx.curves->project(curve_key(star), p);
         case VertexKind::Corner:
         case VertexKind::Volume: break;
     }
@@ -66,16 +71,28 @@ Vec3 project_on_interface(const OpContext& ctx, const VertexStar& star, const Ve
 
 namespace {
 
+// Feature vertices: the midpoint of their two curve neighbours, on the
+// input curve; or the input curve's sharp turn nearer to them than to either
+// neighbour (FeatureCurves::find_tips says why), the move checked as any
+// other. A vertex already on its tip with its ball under the quality bound
+// takes the midpoint instead, as before: held on the tip, no move could lift
+// its tets (ircad_tets_labled 1x: 11.5 -> 7.7 degrees).
 std::optional<Vec3> feature_target(const OpContext& ctx, const VertexStar& star) {
-    Vec3 sum = Vec3::Zero();
+    std::array<Vec3, 2> ends;
     int count = 0;
     for (const auto& n : star.neighbors)
         if (VertexStar::is_feature_edge(n) && !ctx.mesh.is_dummy(n.w)) {
-            sum += ctx.mesh.position(n.w);
-            ++count;
+            if (count == 2) return std::nullopt;
+            ends[count++] = ctx.mesh.position(n.w);
         }
     if (count != 2) return std::nullopt;
-    const Vec3 mid = sum / 2.0;
+    const Vec3& x = ctx.mesh.position(star.v);
+    if (ctx.curves) {
+        const double reach = std::max((ends[0] - x).norm(), (ends[1] - x).norm());
+        if (const auto tip = ctx.curves->tip_between(curve_key(star), x, ends[0], ends[1], reach))
+            if ((*tip - x).norm() > 1e-6 * reach || ball_quality(ctx.mesh, star, *tip) >= ctx.quality.acceptable) return *tip;
+    }
+    const Vec3 mid = 0.5 * (ends[0] + ends[1]);
     return project_on_model(ctx, star, mid).value_or(mid);
 }
 

@@ -58,8 +58,15 @@ SplitFailure split_edge(OpContext& ctx, VertexId a, VertexId b, TetId start, con
     // 3.5); the midpoint when that position would invert a tet.
     std::optional<Vec3> projected;
     const std::int32_t tag = ctx.tags ? ctx.tags->get(a, b) : 0;
+    // A curve edge's new vertex goes onto a sharp turn of the input curve
+    // nearer to the midpoint than to either end (FeatureCurves::find_tips says why).
+    auto onto_curve = [&](const std::vector<Label>& key) {
+        const std::array<Vec3, 2> ends{mesh.position(a), mesh.position(b)};
+        if (const auto tip = ctx.curves->tip_between(key, m, ends[0], ends[1], 0.5 * (ends[1] - ends[0]).norm())) return tip;
+        return ctx.curves->project(key, m);
+    };
     if (tag != 0 && options.project && ctx.curves) {  // a user polyline: onto its curve (issue 5)
-        projected = ctx.curves->project(EdgeTags::curve_key(tag), m);
+        projected = onto_curve(EdgeTags::curve_key(tag));
     } else if (boundary && options.project) {
         std::vector<Label> labels;
         for (TetId t : shell) labels.push_back(mesh.label(t));
@@ -68,7 +75,7 @@ SplitFailure split_edge(OpContext& ctx, VertexId a, VertexId b, TetId start, con
         if (labels.size() == 2 && ctx.mls)
             projected = ctx.mls->project(m, InterfaceKey{labels[0], labels[1]},
                                          edge_interface_normal(mesh, shell, a, b, labels[0]));
-        else if (labels.size() >= 3 && ctx.curves) projected = ctx.curves->project(labels, m);
+        else if (labels.size() >= 3 && ctx.curves) projected = onto_curve(labels);
     }
     // Each tet (.. a .. b ..) becomes (.. m .. b ..) and (.. a .. m ..): the
     // vertex order is kept, so the orientation is, up to rounding: checked.

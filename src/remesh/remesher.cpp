@@ -364,6 +364,26 @@ FeatureCurves feature_curves(const TetMesh& mesh, const EdgeTags* tags, const Cu
     return curves;
 }
 
+/// A junction between voxel staircases turns by 90 degrees at every voxel
+/// step: no tip of it (FeatureCurves::tip_between) is the shape's
+/// (cleaver_spheres_argmax at 2 voxels, 2.07e-2 -> 2.37e-2 of the diagonal
+/// with them). Such is a junction whose interfaces (those in the model) are
+/// all staircases; one smooth interface is enough for its turns to be the
+/// shape's (t16's material curves on its box).
+void forget_staircase_tips(FeatureCurves& curves, const MlsModel& mls) {
+    curves.clear_tips_if([&](const std::vector<Label>& labels) {
+        bool any = false;
+        for (std::size_t i = 0; i < labels.size(); ++i)
+            for (std::size_t j = i + 1; j < labels.size(); ++j) {
+                const InterfaceKey key{labels[i], labels[j]};
+                if (!mls.has(key)) continue;
+                if (!mls.is_staircase(key)) return false;
+                any = true;
+            }
+        return any;
+    });
+}
+
 // ---- sessions: the models of the reference (the original input) -------------
 // The reference and the mesh being remeshed may name the outside differently
 // (the dummy, -1, or the imaginary layer, 0): the reference's junctions and
@@ -684,7 +704,7 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
     if (options.protect_boundaries)
         for (auto& k : kinds)
             if (k != VertexKind::Volume) k = VertexKind::Corner;
-    const FeatureCurves curves =
+    FeatureCurves curves =
         reference_mesh ? reference_feature_curves(*reference_mesh, mesh, &feature_prep.tags, feature_prep.curve_geometry)
                        : feature_curves(mesh, &feature_prep.tags, feature_prep.curve_geometry);
     const MlsModel mls = [&] {
@@ -696,6 +716,7 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
         return MlsModel::build(points, boundary_facets(mesh), mls_options);
     }();
     summary.projection = projection_name(mls.projection());
+    forget_staircase_tips(curves, mls);
     {
         std::size_t count[4] = {0, 0, 0, 0};
         for (std::size_t v = 0; v < kinds.size(); ++v)

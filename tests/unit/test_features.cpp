@@ -4,6 +4,7 @@
 // the Table 2 rules on tagged edges, malformed feature files, and remeshing
 // runs that must keep creases and user curves.
 #include "features/features.hpp"
+#include "geometry/feature_curves.hpp"
 #include "geometry/tet_shape.hpp"
 #include "ops/collapse.hpp"
 #include "ops/smooth.hpp"
@@ -1230,4 +1231,43 @@ TEST(FeaturesCli, FreeCurveOnTheSphereSurvivesAsOneChain) {
         }
     }
     std::filesystem::remove_all(dir);
+}
+
+// ---- sharp turns of the curve model (geometry/feature_curves.cpp) ----------
+
+TEST(FeatureCurves, SharpTurnsAreTipsOfTheVertexNearestToThem) {
+    const std::vector<Label> square{1, 2, 3}, polygon{1, 2, 4};
+    FeatureCurves curves;
+    // A closed square: four 90-degree turns.
+    const std::array<Vec3, 4> corners{Vec3(0, 0, 0), Vec3(4, 0, 0), Vec3(4, 4, 0), Vec3(0, 4, 0)};
+    for (int k = 0; k < 4; ++k) curves.add_segment(square, corners[k], corners[(k + 1) % 4]);
+    // A closed regular 12-gon (30-degree turns: none is a tip), elsewhere.
+    for (int k = 0; k < 12; ++k) {
+        auto at = [](int i) { return Vec3(10 + 3 * std::cos(i * std::numbers::pi / 6), 3 * std::sin(i * std::numbers::pi / 6), 0); };
+        curves.add_segment(polygon, at(k), at(k + 1));
+    }
+    curves.finalize();
+    EXPECT_EQ(curves.num_tips(), 4u);
+    // A vertex on the bottom side near (4, 0, 0) between neighbours at
+    // (2, 0, 0) and (4, 2, 0): the tip is nearer to it than to them.
+    const auto tip = curves.tip_between(square, Vec3(3.6, 0, 0), Vec3(2, 0, 0), Vec3(4, 2, 0), 2.0);
+    ASSERT_TRUE(tip);
+    EXPECT_EQ(*tip, Vec3(4, 0, 0));
+    // Its neighbour nearer to the tip: not this vertex's.
+    EXPECT_FALSE(curves.tip_between(square, Vec3(3.0, 0, 0), Vec3(2, 0, 0), Vec3(3.9, 0.2, 0), 2.0));
+    // Out of reach, or another junction's.
+    EXPECT_FALSE(curves.tip_between(square, Vec3(3.6, 0, 0), Vec3(2, 0, 0), Vec3(4, 2, 0), 0.3));
+    EXPECT_FALSE(curves.tip_between({1, 2, 5}, Vec3(3.6, 0, 0), Vec3(2, 0, 0), Vec3(4, 2, 0), 2.0));
+    // The 12-gon has no tip.
+    EXPECT_FALSE(curves.tip_between(polygon, Vec3(13, 0, 0), Vec3(12.6, 1.5, 0), Vec3(12.6, -1.5, 0), 2.0));
+    // Two tips in reach: the one farther from the chord of the neighbours.
+    FeatureCurves zigzag;
+    const std::vector<Label> z{1, 2, 3};
+    const std::array<Vec3, 5> p{Vec3(0, 0, 0), Vec3(1, 0.5, 0), Vec3(2, 0, 0), Vec3(3, 1.5, 0), Vec3(4, 0, 0)};
+    for (int k = 0; k + 1 < 5; ++k) zigzag.add_segment(z, p[k], p[k + 1]);
+    zigzag.finalize();
+    EXPECT_EQ(zigzag.num_tips(), 2u);  // (2, 0) turns by 83 degrees, (3, 1.5) by 113; (1, 0.5) by 53 only
+    const auto far = zigzag.tip_between(z, Vec3(2, 0.2, 0), Vec3(-1, 0, 0), Vec3(5, 0, 0), 3.0);
+    ASSERT_TRUE(far);
+    EXPECT_EQ(*far, Vec3(3, 1.5, 0));
 }

@@ -2,6 +2,7 @@
 // every operation the whole mesh is validated (adjacency, conformity, exact
 // orientation) and its topological signature compared with the one before.
 #include "geometry/closest_point.hpp"
+#include "geometry/feature_curves.hpp"
 #include "geometry/mls.hpp"
 #include "geometry/tet_shape.hpp"
 #include "ops/boundary_flip.hpp"
@@ -244,6 +245,46 @@ TEST(Split, FarProjectionMakesPartOfTheWay) {
     EXPECT_LT(x.x(), 2.0 + offset - 1e-9);
     EXPECT_NEAR(x.y(), 1.5, 1e-6);  // on the way from the midpoint to the projection
     EXPECT_NEAR(x.z(), 2.0, 1e-6);
+}
+
+namespace {
+/// Three materials meet along the line x = y = 2 (i < 2: 1, else j < 2: 2,
+/// else 3) of a 4^3 grid.
+MeshData three_material_grid() {
+    return cube_grid(4, [](int i, int j, int) { return i < 2 ? 1 : j < 2 ? 2 : 3; });
+}
+/// That 1-junction as a curve model: the line, leaving it in a V from
+/// (2, 2, z0) to (2, 2, z1) through `tip`.
+FeatureCurves line_with_a_v(const Vec3& tip, double z0, double z1) {
+    const std::vector<Label> labels{1, 2, 3};
+    FeatureCurves curves;
+    curves.add_segment(labels, Vec3(2, 2, 0), Vec3(2, 2, z0));
+    curves.add_segment(labels, Vec3(2, 2, z0), tip);
+    curves.add_segment(labels, tip, Vec3(2, 2, z1));
+    curves.add_segment(labels, Vec3(2, 2, z1), Vec3(2, 2, 4));
+    curves.finalize();
+    return curves;
+}
+}  // namespace
+
+TEST(Split, CurveEdgeIsSplitOnTheSharpTurnOfItsCurve) {
+    // The curve leaves the line x = y = 2 between z = 2.3 and 2.7 in a V
+    // whose tip (2.15, 2.15, 2.5), turning by 93 degrees, is nearer to the
+    // edge's midpoint than to its ends: the new vertex goes there, where the
+    // closest point of the curve to the midpoint is on the V's arm.
+    Fixture f(three_material_grid());
+    const Vec3 tip(2.15, 2.15, 2.5);
+    const FeatureCurves curves = line_with_a_v(tip, 2.3, 2.7);
+    f.ctx.curves = &curves;
+    const VertexId a = vertex_at(f.mesh, Vec3(2, 2, 2)), b = vertex_at(f.mesh, Vec3(2, 2, 3));
+    const std::optional<Vec3> closest = curves.project({1, 2, 3}, Vec3(2, 2, 2.5));
+    ASSERT_TRUE(closest);
+    ASSERT_GT((*closest - tip).norm(), 0.01);
+    VertexId m;
+    ASSERT_EQ(ops::split_edge(f.ctx, a, b, f.mesh.find_edge(a, b), {}, &m), ops::SplitFailure::None);
+    f.expect_valid_and_same_topology();
+    EXPECT_LT((f.mesh.position(m) - tip).norm(), 1e-12);
+    EXPECT_EQ(f.ctx.kind(m), VertexKind::Feature);
 }
 
 // ---- interface fit -----------------------------------------------------------
@@ -825,6 +866,44 @@ TEST(BoundaryFlip, RefusedAcrossCreasesFeaturesAndVolumeEdges) {
 }
 
 // ---- smoothing -------------------------------------------------------------
+
+TEST(Smooth, FeatureVertexGoesOntoTheSharpTurnOfItsCurveItIsNearestTo) {
+    // The curve turns by 70 degrees at (2.2, 2.2, 2): the feature vertex at
+    // (2, 2, 2) is nearer to it than its curve neighbours (2, 2, 1) and
+    // (2, 2, 3) are, and goes onto it exactly (the projection of the
+    // neighbours' midpoint lands on the V's arm, short of the tip).
+    {
+        Fixture f(three_material_grid());
+        const Vec3 tip(2.2, 2.2, 2.0);
+        const FeatureCurves curves = line_with_a_v(tip, 1.6, 2.4);
+        ASSERT_EQ(curves.num_tips(), 1u);
+        f.ctx.curves = &curves;
+        const VertexId v = vertex_at(f.mesh, Vec3(2, 2, 2));
+        ASSERT_EQ(f.ctx.kind(v), VertexKind::Feature);
+        VertexStar star;
+        ASSERT_EQ(ops::smooth_vertex(f.ctx, v, star), ops::SmoothResult::Moved);
+        EXPECT_LT((f.mesh.position(v) - tip).norm(), 1e-12);
+        f.expect_valid_and_same_topology();
+        // On the tip with its ball above the bound, it stays there.
+        ops::smooth_vertex(f.ctx, v, star);
+        EXPECT_LT((f.mesh.position(v) - tip).norm(), 1e-12);
+    }
+    // A turn nearer to the neighbour (2, 2, 3) is that vertex's: (2, 2, 2)
+    // stays on the straight part of the curve.
+    {
+        Fixture f(three_material_grid());
+        const FeatureCurves curves = line_with_a_v(Vec3(2.2, 2.2, 2.8), 2.6, 3.0);
+        f.ctx.curves = &curves;
+        const VertexId v = vertex_at(f.mesh, Vec3(2, 2, 2)), w = vertex_at(f.mesh, Vec3(2, 2, 3));
+        VertexStar star;
+        ops::smooth_vertex(f.ctx, v, star);
+        EXPECT_NEAR(f.mesh.position(v).x(), 2.0, 1e-12);
+        EXPECT_NEAR(f.mesh.position(v).y(), 2.0, 1e-12);
+        ASSERT_EQ(ops::smooth_vertex(f.ctx, w, star), ops::SmoothResult::Moved);
+        EXPECT_GT(f.mesh.position(w).x(), 2.0 + 1e-3) << "the vertex nearest to the turn goes towards it";
+        f.expect_valid_and_same_topology();
+    }
+}
 
 TEST(Smooth, VolumeVertexMovesToImproveAndSurfaceStaysOnItsPlane) {
     MeshData d = cube_grid(4, [](int i, int, int) { return i < 2 ? 1 : 2; });
