@@ -19,12 +19,12 @@ void check_non_negative(double v, const char* option) {
 
 }  // namespace
 
-void CleanupCliOptions::add_to(CLI::App& app, bool relative) {
+void CleanupCliOptions::add_to(CLI::App& app, HasTarget target) {
     volume_option_ = app.add_option("--min-component-volume", min_volume,
                                     "Clean-up: merge every face-connected component of a material whose volume is "
                                     "below V into the neighbouring label sharing the largest interface (background "
                                     "included); for images on the 6-connected voxel islands");
-    if (relative) {
+    if (target == HasTarget::Yes) {
         size_option_ = app.add_option("--min-component-size", min_size,
                                       "Clean-up: the same with the bound S x (target edge length)^3");
         size_option_->excludes(volume_option_);

@@ -23,12 +23,16 @@ struct TargetLength {
     double size_rel = 0.0;  ///< --size-rel (times the input's mean boundary edge length)
 };
 
+/// Whether a command has a target edge length, which --min-component-size
+/// is relative to.
+enum class HasTarget { No, Yes };
+
 struct CleanupCliOptions {
     double min_volume = 0.0, min_size = 0.0;
     bool fix_diagonal_contacts = false;
 
-    /// `relative`: also offer --min-component-size (commands with a target).
-    void add_to(CLI::App& app, bool relative);
+    /// With a target, --min-component-size is offered too.
+    void add_to(CLI::App& app, HasTarget target);
     bool active() const;
 
 private:

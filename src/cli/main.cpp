@@ -110,7 +110,7 @@ struct ConvertCommand {
         app->add_option("input", input, "Tet mesh or label image")->required();
         app->add_option("output", output, "Output mesh (.mesh .meshb .vtu .msh); background tets are kept")->required();
         image.add_to(*app);
-        cleanup.add_to(*app, false);
+        cleanup.add_to(*app, HasTarget::No);
         app->callback([this] { run(); });
     }
     void run() const {
@@ -261,7 +261,7 @@ struct RemeshCommand {
                         "Write the input's feature polylines (detected creases and user curves) to this file "
                         "(polyline text format, or Medit for .mesh)");
         image.add_to(*app);
-        cleanup.add_to(*app, true);
+        cleanup.add_to(*app, HasTarget::Yes);
         outputs.add_to(*app);
         app->callback([this] { run(); });
     }

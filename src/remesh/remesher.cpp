@@ -811,7 +811,8 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
     }
     if (options.sliver_removal) {
         const auto start = Clock::now();
-        const SliverStats st = remove_slivers(ctx, std::max(options.sliver_angle, options.min_angle), !options.protect_boundaries);
+        const SliverStats st = remove_slivers(ctx, {.min_angle_degrees = std::max(options.sliver_angle, options.min_angle),
+                                                        .boundary_flips = !options.protect_boundaries});
         record({.phase = "slivers", .iteration = st.rounds, .splits = st.splits, .collapses = st.collapses,
                 .flips = st.flips, .moves = st.moves},
                start);

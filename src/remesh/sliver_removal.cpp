@@ -36,7 +36,7 @@ std::array<int, 6> edges_by_angle(const TetMesh& mesh, TetId t) {
     return order;
 }
 
-bool try_flips(OpContext& ctx, TetId t, bool boundary_flips) {
+bool try_flips(OpContext& ctx, TetId t, const SliverOptions& options) {
     TetMesh& mesh = ctx.mesh;
     const auto order = edges_by_angle(mesh, t);  // failed removals leave t as it is
     for (int e : order) {
@@ -44,7 +44,7 @@ bool try_flips(OpContext& ctx, TetId t, bool boundary_flips) {
         if (ops::remove_edge(ctx, a, b, t) == ops::FlipFailure::None) return true;
     }
     for (int e : order) {  // an edge of the interface: flipped there, for quality
-        if (!boundary_flips) break;
+        if (!options.boundary_flips) break;
         const VertexId a = mesh.vertex(t, kTetEdge[e][0]), b = mesh.vertex(t, kTetEdge[e][1]);
         if (ctx.kind(a) == VertexKind::Volume || ctx.kind(b) == VertexKind::Volume) continue;
         if (ops::flip_boundary_edge(ctx, a, b, t, {.quality_mode = true}) == ops::BoundaryFlipFailure::None) return true;
@@ -251,7 +251,7 @@ bool try_moves(OpContext& ctx, TetId t, VertexStar& star) {
 
 }  // namespace
 
-SliverStats remove_slivers(OpContext& ctx, double min_angle_degrees, bool boundary_flips) {
+SliverStats remove_slivers(OpContext& ctx, const SliverOptions& options) {
     TetMesh& mesh = ctx.mesh;
     SliverStats stats;
     VertexStar star;
@@ -276,17 +276,17 @@ SliverStats remove_slivers(OpContext& ctx, double min_angle_degrees, bool bounda
         std::vector<std::pair<double, TetId>> bad;  // worst first: a fix around one tet can spoil its neighbours
         mesh.for_each_tet([&](TetId t) {
             if (!ctx.is_material(t) || !near_change(t, round)) return;
-            if (const double angle = min_angle_of(mesh, t); angle < min_angle_degrees) bad.push_back({angle, t});
+            if (const double angle = min_angle_of(mesh, t); angle < options.min_angle_degrees) bad.push_back({angle, t});
         });
         if (bad.empty()) break;
         std::sort(bad.begin(), bad.end());
         stats.rounds = round;
         std::size_t improved = 0;
         for (const auto& [angle, t] : bad) {
-            if (!mesh.is_alive(t) || mesh.is_dummy(t) || min_angle_of(mesh, t) >= min_angle_degrees) continue;
+            if (!mesh.is_alive(t) || mesh.is_dummy(t) || min_angle_of(mesh, t) >= options.min_angle_degrees) continue;
             const std::array<VertexId, 4> corners = mesh.vertices(t);
             bool done = true;
-            if (try_flips(ctx, t, boundary_flips)) ++stats.flips;
+            if (try_flips(ctx, t, options)) ++stats.flips;
             else if (try_collapse(ctx, t)) ++stats.collapses;
             else if (try_split(ctx, t, star, shell)) ++stats.splits;
             else if (try_moves(ctx, t, star)) ++stats.moves;
@@ -306,7 +306,7 @@ SliverStats remove_slivers(OpContext& ctx, double min_angle_degrees, bool bounda
     }
     stats.remaining = 0;
     mesh.for_each_tet([&](TetId t) {
-        if (mesh.label(t) > 0 && min_angle_of(mesh, t) < min_angle_degrees) ++stats.remaining;
+        if (mesh.label(t) > 0 && min_angle_of(mesh, t) < options.min_angle_degrees) ++stats.remaining;
     });
     return stats;
 }

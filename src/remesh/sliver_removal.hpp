@@ -49,8 +49,11 @@ struct SliverStats {
 /// 25 degrees 16 -> 7 at 1x and 184 -> 55 at 2x. Returns whether it split.
 bool split_relocated(ops::OpContext& ctx, TetId t, VertexStar& star, std::vector<TetId>& shell);
 
-/// `boundary_flips`: whether interface edges may be flipped (off with
-/// --protect-boundaries).
-SliverStats remove_slivers(ops::OpContext& ctx, double min_angle_degrees, bool boundary_flips = true);
+struct SliverOptions {
+    double min_angle_degrees = 30.0;  ///< the tets under it are treated
+    bool boundary_flips = true;       ///< interface edges may be flipped (off with --protect-boundaries)
+};
+
+SliverStats remove_slivers(ops::OpContext& ctx, const SliverOptions& options);
 
 }  // namespace mavr

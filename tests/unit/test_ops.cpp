@@ -1177,7 +1177,7 @@ TEST(SliverRemoval, RaisesTheWorstTetAndCountsWhatRemains) {
     const VertexId v = vertex_at(f.mesh, Vec3(2, 2, 2));
     f.mesh.set_position(v, Vec3(2.7, 2.7, 2.7));
     const double before = worst_material_dihedral(f.mesh);
-    const SliverStats stats = remove_slivers(f.ctx, 30.0);
+    const SliverStats stats = remove_slivers(f.ctx, {.min_angle_degrees = 30.0});
     f.expect_valid_and_same_topology();
     const QualityReport after = material_quality(f.mesh);
     EXPECT_GT(after.dihedral_min, before + 5.0);
@@ -1197,7 +1197,7 @@ TEST(SliverRemoval, NeedlesAreTetsWithAnEdgeShortForTheTarget) {
         for (auto& p : grid.points) p.z() *= 0.3;
         Fixture f(grid, target);
         const std::size_t grid_vertices = grid.points.size();
-        const SliverStats stats = remove_slivers(f.ctx, 30.0);
+        const SliverStats stats = remove_slivers(f.ctx, {.min_angle_degrees = 30.0});
         f.expect_valid_and_same_topology();
         std::size_t alive = 0;
         for (std::size_t v = 0; v < grid_vertices; ++v) alive += f.mesh.is_alive(VertexId(v)) ? 1 : 0;
@@ -1223,7 +1223,7 @@ TEST(SliverRemoval, FeatureVerticesSlideAlongTheirCurve) {
     f.mesh.set_position(v, Vec3(2, 2, 2.35));
     const double before = worst_material_dihedral(f.mesh);
     ASSERT_LT(before, 40.0);  // (the grid's own tets: 45 degrees and more)
-    remove_slivers(f.ctx, 40.0);
+    remove_slivers(f.ctx, {.min_angle_degrees = 40.0});
     f.expect_valid_and_same_topology();
     ASSERT_TRUE(f.mesh.is_alive(v));
     const Vec3 p = f.mesh.position(v);
