@@ -143,4 +143,10 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options,
 /// not count): the paper's l_0 for relative sizes.
 double mean_boundary_edge_length(const MeshData& mesh);
 
+/// Throws the Error remesh() would for a uniform target `edge_length` the
+/// machine cannot hold (more tets than 32-bit indices or its memory allow),
+/// or for a mesh whose material tets are all flat: what a sequence of sizes
+/// checks for its smallest before its first step.
+void check_uniform_target(const MeshData& mesh, double edge_length);
+
 }  // namespace mavr

@@ -329,6 +329,14 @@ struct RemeshCommand {
             throw Error("--write-features: no features requested (use --features, --feature-curves or --use-input-features)");
         if (spec.needs_grid()) options.sizing_spec = std::make_shared<const SizingSpec>(spec);
 
+        // A sequence refuses a smallest size the machine cannot hold before
+        // its first step, not after writing the steps before it.
+        if (steps > 1) {
+            const double smallest = sizes.empty() ? *std::min_element(sizes_rel.begin(), sizes_rel.end()) *
+                                                        mean_boundary_edge_length(reference_mesh)
+                                                  : *std::min_element(sizes.begin(), sizes.end());
+            check_uniform_target(original, smallest);
+        }
         MeshData previous;
         bool topology_ok = true;
         for (int k = 0; k < steps; ++k) {

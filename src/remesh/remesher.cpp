@@ -634,6 +634,12 @@ double mean_boundary_edge_length(const MeshData& data) {
     return relative_size_base(TetMesh::from_mesh_data(data));
 }
 
+void check_uniform_target(const MeshData& data, double edge_length) {
+    if (!(edge_length > 0))
+        throw Error(fmt::format("remesh: the target edge length must be positive (got {})", edge_length));
+    check_feasible(TetMesh::from_mesh_data(data), [edge_length](const Vec3&) { return edge_length; }, edge_length);
+}
+
 RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const RemeshOutputOptions& output) {
     const auto t0 = Clock::now();
     if (!options.sizing && !options.sizing_spec && !(options.target_edge_length > 0) && !(options.relative_size > 0))

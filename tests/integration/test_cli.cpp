@@ -292,6 +292,13 @@ TEST(Errors, WrongOptionsAreRejected) {
         EXPECT_NE(r.out.find(message), std::string::npos) << args << "\n" << r.out;
         EXPECT_FALSE(fs::exists(out)) << args;
     }
+    // a sequence whose last size is impossible writes no step
+    {
+        const CommandResult r = run(kMavr + " remesh " + in + " -o " + out + " --size-rel 2,1,1e-7");
+        EXPECT_NE(r.status, 0);
+        EXPECT_NE(r.out.find("choose a larger size"), std::string::npos) << r.out;
+        for (int k = 1; k <= 3; ++k) EXPECT_FALSE(fs::exists(dir / ("never.step" + std::to_string(k) + ".mesh"))) << k;
+    }
     // a mesh whose only tet is flat has nothing to remesh
     const fs::path flat = dir / "flat.mesh";
     std::ofstream(flat) << "MeshVersionFormatted 2\nDimension 3\nVertices\n4\n0 0 0 0\n1 0 0 0\n2 0 0 0\n0 0 1 0\n"
