@@ -4,6 +4,7 @@
 // the Table 2 rules on tagged edges, malformed feature files, and remeshing
 // runs that must keep creases and user curves.
 #include "features/features.hpp"
+#include "geometry/closest_point.hpp"
 #include "geometry/feature_curves.hpp"
 #include "geometry/tet_shape.hpp"
 #include "ops/collapse.hpp"
@@ -34,6 +35,7 @@
 #include <numbers>
 #include <cstdlib>
 #include <iterator>
+#include <random>
 #include <set>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -1270,4 +1272,52 @@ TEST(FeatureCurves, SharpTurnsAreTipsOfTheVertexNearestToThem) {
     const auto far = zigzag.tip_between(z, Vec3(2, 0.2, 0), Vec3(-1, 0, 0), Vec3(5, 0, 0), 3.0);
     ASSERT_TRUE(far);
     EXPECT_EQ(*far, Vec3(3, 1.5, 0));
+}
+
+TEST(FeatureCurves, TipQueriesAgreeWithABruteForceSearch) {
+    // A random 3D zigzag of 400 points: many turns sharper than the tip
+    // angle, so that the grid search (not the scan of all tips) answers
+    // queries with a small reach. Each answer must be the tip a brute-force
+    // search over the polyline's vertices finds.
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    const std::vector<Label> key{1, 2, 3};
+    std::vector<Vec3> p{Vec3::Zero()};
+    for (int k = 1; k < 400; ++k) p.push_back(p.back() + Vec3(1.0 + 0.5 * u(rng), u(rng), u(rng)));
+    FeatureCurves curves;
+    for (std::size_t k = 0; k + 1 < p.size(); ++k) curves.add_segment(key, p[k], p[k + 1]);
+    curves.finalize();
+    const double cos_limit = std::cos(FeatureCurves::kTipTurnDegrees * std::numbers::pi / 180.0);
+    std::vector<Vec3> tips;
+    for (std::size_t k = 1; k + 1 < p.size(); ++k) {
+        const Vec3 d0 = (p[k] - p[k - 1]).normalized(), d1 = (p[k + 1] - p[k]).normalized();
+        if (d0.dot(d1) < cos_limit) tips.push_back(p[k]);
+    }
+    ASSERT_EQ(curves.num_tips(), tips.size());
+    ASSERT_GT(tips.size(), 50u);
+    int answered = 0;
+    for (int q = 0; q < 300; ++q) {
+        const std::size_t k = 1 + rng() % (p.size() - 2);
+        const Vec3 x = p[k] + 0.3 * Vec3(u(rng), u(rng), u(rng));
+        const Vec3 a = p[k - 1], b = p[k + 1];
+        const double reach = 0.3 + 1.5 * (u(rng) + 1.0);
+        const Vec3* expected = nullptr;
+        double best = -1;
+        for (const Vec3& t : tips) {
+            const double d = (t - x).squaredNorm();
+            if (d > reach * reach || (t - a).squaredNorm() <= d || (t - b).squaredNorm() <= d) continue;
+            const double off = (t - closest_on_segment(t, a, b)).squaredNorm();
+            if (off > best) {
+                best = off;
+                expected = &t;
+            }
+        }
+        const std::optional<Vec3> got = curves.tip_between(key, x, a, b, reach);
+        ASSERT_EQ(got.has_value(), expected != nullptr) << "query " << q;
+        if (got) {
+            EXPECT_EQ(*got, *expected) << "query " << q;
+            ++answered;
+        }
+    }
+    EXPECT_GT(answered, 30);
 }
