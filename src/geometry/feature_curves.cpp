@@ -17,6 +17,15 @@ std::uint64_t pack(std::int64_t i, std::int64_t j, std::int64_t k) {
 }
 }  // namespace
 
+// Calls f(key) for every grid cell the box [lo, hi] (world coordinates) touches.
+template <class F> void FeatureCurves::for_each_cell(const Vec3& lo, const Vec3& hi, F&& f) const {
+    const Vec3 a = (lo - origin_) / cell_, b = (hi - origin_) / cell_;
+    for (auto i = static_cast<std::int64_t>(std::floor(a.x())); i <= static_cast<std::int64_t>(std::floor(b.x())); ++i)
+        for (auto j = static_cast<std::int64_t>(std::floor(a.y())); j <= static_cast<std::int64_t>(std::floor(b.y())); ++j)
+            for (auto l = static_cast<std::int64_t>(std::floor(a.z())); l <= static_cast<std::int64_t>(std::floor(b.z())); ++l)
+                f(pack(i, j, l));
+}
+
 void FeatureCurves::add_segment(const std::vector<Label>& labels, const Vec3& p, const Vec3& q) {
     curves_[labels].segments.push_back({p, q});
 }
@@ -52,7 +61,7 @@ std::size_t FeatureCurves::num_tips() const {
 // being ordered along it) sits on it instead, as long as the move keeps
 // every tet valid and above the quality bound. Not a corner: the vertex may
 // still collapse, and the next smoothing puts a vertex back on the tip.
-std::vector<FeatureCurves::Tip> FeatureCurves::find_tips(const std::vector<std::array<Vec3, 2>>& segments) {
+std::vector<Vec3> FeatureCurves::find_tips(const std::vector<std::array<Vec3, 2>>& segments) {
     const double cos_limit = std::cos(kTipTurnDegrees * std::numbers::pi / 180.0);
     // The segments at each curve vertex (endpoints shared exactly: they are
     // the same mesh vertices' positions), as the directions away from it.
@@ -62,11 +71,11 @@ std::vector<FeatureCurves::Tip> FeatureCurves::find_tips(const std::vector<std::
         away[{p.x(), p.y(), p.z()}].push_back(q - p);
         away[{q.x(), q.y(), q.z()}].push_back(p - q);
     }
-    std::vector<Tip> tips;
+    std::vector<Vec3> tips;
     for (const auto& [x, d] : away) {
         if (d.size() != 2) continue;  // an end or a branching: a corner already
         const double cos_turn = -d[0].dot(d[1]) / (d[0].norm() * d[1].norm());
-        if (cos_turn < cos_limit) tips.push_back({Vec3(x[0], x[1], x[2])});
+        if (cos_turn < cos_limit) tips.emplace_back(x[0], x[1], x[2]);
     }
     return tips;
 }
@@ -84,30 +93,29 @@ std::optional<Vec3> FeatureCurves::tip_between(const std::vector<Label>& labels,
     const auto it = curves_.find(labels);
     if (it == curves_.end() || it->second.tips.empty() || !(reach > 0)) return std::nullopt;
     const Curve& c = it->second;
-    const Tip* best = nullptr;
+    const Vec3* best = nullptr;
     double best_off = -1;
-    auto consider = [&](const Tip& t) {
-        const double d = (t.p - x).squaredNorm();
-        if (d > reach * reach || (t.p - a).squaredNorm() <= d || (t.p - b).squaredNorm() <= d) return;
-        const double off = (t.p - closest_on_segment(t.p, a, b)).squaredNorm();
+    auto consider = [&](const Vec3& t) {
+        const double d = (t - x).squaredNorm();
+        if (d > reach * reach || (t - a).squaredNorm() <= d || (t - b).squaredNorm() <= d) return;
+        const double off = (t - closest_on_segment(t, a, b)).squaredNorm();
         if (off > best_off) {
             best = &t;
             best_off = off;
         }
     };
-    const Vec3 lo = (x - Vec3::Constant(reach) - origin_) / cell_, hi = (x + Vec3::Constant(reach) - origin_) / cell_;
-    const Vec3 span = hi.array().floor() - lo.array().floor() + 1.0;
-    if (span.prod() > static_cast<double>(c.tips.size())) {  // fewer tips than cells to look in
-        for (const Tip& t : c.tips) consider(t);
+    const Vec3 lo = x - Vec3::Constant(reach), hi = x + Vec3::Constant(reach);
+    const Vec3 cells = ((hi - origin_) / cell_).array().floor() - ((lo - origin_) / cell_).array().floor() + 1.0;
+    if (cells.prod() > static_cast<double>(c.tips.size())) {  // fewer tips than cells to look in
+        for (const Vec3& t : c.tips) consider(t);
     } else {
-        for (auto i = static_cast<std::int64_t>(std::floor(lo.x())); i <= static_cast<std::int64_t>(std::floor(hi.x())); ++i)
-            for (auto j = static_cast<std::int64_t>(std::floor(lo.y())); j <= static_cast<std::int64_t>(std::floor(hi.y())); ++j)
-                for (auto l = static_cast<std::int64_t>(std::floor(lo.z())); l <= static_cast<std::int64_t>(std::floor(hi.z())); ++l)
-                    if (const auto cell = c.tip_grid.find(pack(i, j, l)); cell != c.tip_grid.end())
-                        for (auto k : cell->second) consider(c.tips[k]);
+        for_each_cell(lo, hi, [&](std::uint64_t key) {
+            if (const auto cell = c.tip_grid.find(key); cell != c.tip_grid.end())
+                for (auto k : cell->second) consider(c.tips[k]);
+        });
     }
     if (!best) return std::nullopt;
-    return best->p;
+    return *best;
 }
 
 std::uint64_t FeatureCurves::cell_key(const Vec3& x) const {
@@ -134,15 +142,11 @@ void FeatureCurves::finalize() {
         for (std::uint32_t k = 0; k < c.segments.size(); ++k) {
             // register the segment in every cell its bounding box touches
             const auto& s = c.segments[k];
-            const Vec3 a = ((s[0].cwiseMin(s[1])) - origin_) / cell_, b = ((s[0].cwiseMax(s[1])) - origin_) / cell_;
-            for (auto i = static_cast<std::int64_t>(std::floor(a.x())); i <= static_cast<std::int64_t>(std::floor(b.x())); ++i)
-                for (auto j = static_cast<std::int64_t>(std::floor(a.y())); j <= static_cast<std::int64_t>(std::floor(b.y())); ++j)
-                    for (auto l = static_cast<std::int64_t>(std::floor(a.z())); l <= static_cast<std::int64_t>(std::floor(b.z())); ++l)
-                        c.grid[pack(i, j, l)].push_back(k);
+            for_each_cell(s[0].cwiseMin(s[1]), s[0].cwiseMax(s[1]), [&](std::uint64_t key) { c.grid[key].push_back(k); });
         }
         c.tips = find_tips(c.segments);
         c.tip_grid.clear();
-        for (std::uint32_t k = 0; k < c.tips.size(); ++k) c.tip_grid[cell_key(c.tips[k].p)].push_back(k);
+        for (std::uint32_t k = 0; k < c.tips.size(); ++k) c.tip_grid[cell_key(c.tips[k])].push_back(k);
     }
 }
 

@@ -44,17 +44,15 @@ public:
     std::vector<std::array<Vec3, 2>> all_segments() const;
 
 private:
-    struct Tip {
-        Vec3 p;
-    };
     struct Curve {
         std::vector<std::array<Vec3, 2>> segments;
         std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> grid;
-        std::vector<Tip> tips;
+        std::vector<Vec3> tips;
         std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> tip_grid;
     };
-    static std::vector<Tip> find_tips(const std::vector<std::array<Vec3, 2>>& segments);
+    static std::vector<Vec3> find_tips(const std::vector<std::array<Vec3, 2>>& segments);
     std::uint64_t cell_key(const Vec3& x) const;
+    template <class F> void for_each_cell(const Vec3& lo, const Vec3& hi, F&& f) const;
     std::map<std::vector<Label>, Curve> curves_;
     double cell_ = 1.0;
     Vec3 origin_ = Vec3::Zero();
