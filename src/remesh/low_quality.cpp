@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 #include <numeric>
 #include <unordered_map>
 
@@ -43,9 +44,14 @@ LowQualitySummary find_low_quality(const ops::OpContext& ctx, double min_angle) 
     LowQualitySummary out;
     out.threshold = min_angle;
     std::vector<Bad> bad;
+    // A tet whose dihedral angles all have a sine of at least sin(min_angle)
+    // has them all within [min_angle, 180 - min_angle]: no angle to compute
+    // (min_dihedral in remesher.cpp argues the same).
+    const double sin_min = min_angle < 90.0 ? std::sin(min_angle * 3.14159265358979323846 / 180.0) : 2.0;
     mesh.for_each_tet([&](TetId t) {
         if (!ctx.is_material(t)) return;
         const auto c = mesh.corners(t);
+        if (min_sin_dihedral(c) >= sin_min) return;
         const double angle = min_dihedral_degrees(c[0], c[1], c[2], c[3]);
         if (!(angle < min_angle)) return;
         bool on_features = true, on_junctions = true;

@@ -123,63 +123,6 @@ bool try_split(OpContext& ctx, TetId t, VertexStar& star, std::vector<TetId>& sh
     return true;
 }
 
-}  // namespace
-
-bool split_relocated(OpContext& ctx, TetId t, VertexStar& star, std::vector<TetId>& shell) {
-    TetMesh& mesh = ctx.mesh;
-    for (const auto& edge : kTetEdge) {
-        const VertexId a = mesh.vertex(t, edge[0]), b = mesh.vertex(t, edge[1]);
-        mesh.edge_shell(a, b, t, shell);
-        const bool interior = std::all_of(shell.begin(), shell.end(), [&](TetId u) {
-            return mesh.label(u) == mesh.label(t) && ctx.editable(u);
-        });
-        if (!interior) continue;
-        double before = 1.0, shortest = 1e300;
-        Vec3 ring = Vec3::Zero();
-        for (TetId u : shell) {
-            const auto c = mesh.corners(u);
-            before = std::min(before, min_sin_dihedral(c));
-            for (const auto& e : kTetEdge) shortest = std::min(shortest, (c[e[0]] - c[e[1]]).norm());
-            for (VertexId w : mesh.vertices(u))
-                if (w != a && w != b) ring += mesh.position(w) / (2.0 * double(shell.size()));
-        }
-        // No needle the collapses would take back (a squashed grid at the
-        // target of its short edges: split, collapsed, split again): no new
-        // edge short for its target, unless the shell already has one (input
-        // features smaller than the target), then none under half its shortest.
-        auto no_needle = [&](const Vec3& p) {
-            for (TetId u : shell)
-                for (VertexId w : mesh.vertices(u)) {
-                    const Vec3& q = mesh.position(w);
-                    const double short_edge = 0.8 * ctx.target_at(p, q);
-                    if ((p - q).norm() < (shortest < short_edge ? 0.5 * shortest : short_edge)) return false;
-                }
-            return true;
-        };
-        const Vec3 m = 0.5 * (mesh.position(a) + mesh.position(b));
-        double best = before + ctx.quality.flip_gain;
-        std::optional<Vec3> best_point;
-        for (double w : {0.0, 0.25, 0.5}) {
-            const Vec3 p = m + w * (ring - m);
-            if (!no_needle(p)) continue;
-            if (const double q = split_quality(mesh, shell, a, b, p); q > best) {
-                best = q;
-                best_point = p;
-            }
-        }
-        if (!best_point) continue;
-        VertexId created;
-        if (ops::split_edge(ctx, a, b, t, {}, &created) != ops::SplitFailure::None) continue;
-        build_star(mesh, created, star, ctx.tags);  // the new vertex's ball: the planned tets
-        ops::try_move(ctx, star, *best_point, ops::MoveAcceptance::Improving);
-        ops::smooth_vertex(ctx, created, star, ops::MoveAcceptance::Improving);
-        return true;
-    }
-    return false;
-}
-
-namespace {
-
 // A feature vertex slides along its 1-junction towards either of its two
 // feature neighbours, a fraction of the tet's mean edge, back on the input's
 // curve, keeping only strict improvements. A tet whose four vertices lie on
@@ -250,6 +193,59 @@ bool try_moves(OpContext& ctx, TetId t, VertexStar& star) {
 }
 
 }  // namespace
+
+bool split_relocated(OpContext& ctx, TetId t, VertexStar& star, std::vector<TetId>& shell) {
+    TetMesh& mesh = ctx.mesh;
+    for (const auto& edge : kTetEdge) {
+        const VertexId a = mesh.vertex(t, edge[0]), b = mesh.vertex(t, edge[1]);
+        mesh.edge_shell(a, b, t, shell);
+        const bool interior = std::all_of(shell.begin(), shell.end(), [&](TetId u) {
+            return mesh.label(u) == mesh.label(t) && ctx.editable(u);
+        });
+        if (!interior) continue;
+        double before = 1.0, shortest = 1e300;
+        Vec3 ring = Vec3::Zero();
+        for (TetId u : shell) {
+            const auto c = mesh.corners(u);
+            before = std::min(before, min_sin_dihedral(c));
+            for (const auto& e : kTetEdge) shortest = std::min(shortest, (c[e[0]] - c[e[1]]).norm());
+            for (VertexId w : mesh.vertices(u))
+                if (w != a && w != b) ring += mesh.position(w) / (2.0 * double(shell.size()));
+        }
+        // No needle the collapses would take back (a squashed grid at the
+        // target of its short edges: split, collapsed, split again): no new
+        // edge short for its target, unless the shell already has one (input
+        // features smaller than the target), then none under half its shortest.
+        auto no_needle = [&](const Vec3& p) {
+            for (TetId u : shell)
+                for (VertexId w : mesh.vertices(u)) {
+                    const Vec3& q = mesh.position(w);
+                    const double short_edge = 0.8 * ctx.target_at(p, q);
+                    if ((p - q).norm() < (shortest < short_edge ? 0.5 * shortest : short_edge)) return false;
+                }
+            return true;
+        };
+        const Vec3 m = 0.5 * (mesh.position(a) + mesh.position(b));
+        double best = before + ctx.quality.flip_gain;
+        std::optional<Vec3> best_point;
+        for (double w : {0.0, 0.25, 0.5}) {
+            const Vec3 p = m + w * (ring - m);
+            if (!no_needle(p)) continue;
+            if (const double q = split_quality(mesh, shell, a, b, p); q > best) {
+                best = q;
+                best_point = p;
+            }
+        }
+        if (!best_point) continue;
+        VertexId created;
+        if (ops::split_edge(ctx, a, b, t, {}, &created) != ops::SplitFailure::None) continue;
+        build_star(mesh, created, star, ctx.tags);  // the new vertex's ball: the planned tets
+        ops::try_move(ctx, star, *best_point, ops::MoveAcceptance::Improving);
+        ops::smooth_vertex(ctx, created, star, ops::MoveAcceptance::Improving);
+        return true;
+    }
+    return false;
+}
 
 SliverStats remove_slivers(OpContext& ctx, const SliverOptions& options) {
     TetMesh& mesh = ctx.mesh;
