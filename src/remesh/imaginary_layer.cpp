@@ -25,13 +25,16 @@
 //
 // TetGen runs in a child process (see run_tetgen()). Any failure (coincident
 // or self-intersecting boundary, TetGen error or crash, failed check) leaves
-// the mesh unchanged and is reported in the result's message; when TetGen
-// fails, its -d check tells whether the input boundary self-intersects.
+// the mesh unchanged and is reported in the result's message. A boundary
+// that self-intersects is refused before TetGen runs (CGAL's exact test,
+// geometry/self_intersections.hpp); where the boundary is no polygon mesh
+// (non-manifold edges or vertices) and TetGen fails, its -d check tells.
 #include "remesh/imaginary_layer.hpp"
 
 #include <mavr/predicates.hpp>
 #include <mavr/tet_mesh.hpp>
 
+#include "geometry/self_intersections.hpp"
 #include "remesh/tetgen_process.hpp"
 
 #include <Eigen/LU>
@@ -789,6 +792,13 @@ ImaginaryLayerResult add_imaginary_layer(MeshData& mesh, const ImaginaryLayerOpt
     if (!boundary) return not_built("the input is not a conforming tet mesh: " + problem);
     const auto input = boundary_plc(mesh, *boundary);
     if (auto coincident = coincident_vertices(input); !coincident.empty()) return not_built(coincident);
+    // A self-intersecting boundary cannot be a PLC's: TetGen would fail on it,
+    // after most of its work (the ring: two TetGen runs, 0.13 s of a 0.30 s
+    // remesh at 2x). Told first where the boundary is a polygon mesh.
+    const std::optional<std::size_t> crossing = self_intersecting_pairs(input.points, input.facets);
+    if (crossing && *crossing > 0)
+        return not_built(fmt::format("the input boundary self-intersects ({} pairs of its {} triangles cross)",
+                                     *crossing, input.facets.size()));
     const auto hull = convex_hull(input.points, problem);
     if (!hull) return not_built(problem);
     const double distance = options.offset * bounding_box_diagonal(input.points);
@@ -799,7 +809,8 @@ ImaginaryLayerResult add_imaginary_layer(MeshData& mesh, const ImaginaryLayerOpt
     if (!attempt.layer) {
         // Whose fault? The input's if its boundary self-intersects; else the
         // inflated surface may fold: its convex hull cannot.
-        if (auto found = boundary_self_intersections(input.points, input.facets); !found.empty())
+        if (auto found = crossing ? std::string() : boundary_self_intersections(input.points, input.facets);
+            !found.empty())
             return not_built(fmt::format("the input boundary self-intersects ({}; {})", found, attempt.problem));
         const auto convex = inflated_convex_shell(surface, problem);
         if (!convex) return not_built(problem);

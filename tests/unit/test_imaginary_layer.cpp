@@ -1,6 +1,7 @@
 // Unit tests of the layer of imaginary tets (Faraj et al. 2016, section 3.2.1,
 // Fig. 3-4): hand-made configurations (one tet, disjoint and touching parts, a
 // cavity, overlapping parts) and the shared meshes.
+#include "geometry/self_intersections.hpp"
 #include "remesh/imaginary_layer.hpp"
 #include "remesh/tetgen_process.hpp"
 
@@ -374,6 +375,62 @@ TEST(ImaginaryLayer, ExistingLabelZeroTetsAreLeftAlone) {
     EXPECT_EQ(after.tet_labels, before.tet_labels);
 }
 
+// ---- the boundary's self-intersections (checked before TetGen runs) ---------------
+
+/// The four faces of tet v (outward for a positively oriented tet).
+std::vector<Face> tet_surface(const std::array<std::uint32_t, 4>& v) {
+    std::vector<Face> faces;
+    for (int i = 0; i < 4; ++i) faces.push_back({v[kTetFace[i][0]], v[kTetFace[i][1]], v[kTetFace[i][2]]});
+    return faces;
+}
+
+std::vector<Face> joined(std::vector<Face> a, const std::vector<Face>& b) {
+    a.insert(a.end(), b.begin(), b.end());
+    return a;
+}
+
+TEST(BoundarySelfIntersections, ApartOrFaceToFaceNothingCrosses) {
+    std::vector<Vec3> points = single_tet().points;
+    for (int k = 0; k < 4; ++k) points.push_back(points[k] + Vec3(3.0, 0.0, 0.0));
+    const auto apart = joined(tet_surface({0, 1, 2, 3}), tet_surface({4, 5, 6, 7}));
+    EXPECT_EQ(self_intersecting_pairs(points, apart), std::optional<std::size_t>(0));
+    // two tets on one face: their surface is 6 triangles; neighbours share
+    // edges and vertices, which is no crossing
+    const MeshData box = two_material_box();
+    std::vector<Face> surface = boundary_faces(box);
+    for (Face& f : surface) {  // faces_of sorts the vertices: orient them outwards again
+        const auto& t = box.tets[faces_of(box)[f][0]];
+        const std::uint32_t apex = *std::find_if(t.begin(), t.end(), [&](std::uint32_t v) {
+            return std::find(f.begin(), f.end(), v) == f.end();
+        });
+        if (orient3d(box.points[f[0]], box.points[f[1]], box.points[f[2]], box.points[apex]) > 0) std::swap(f[1], f[2]);
+    }
+    EXPECT_EQ(self_intersecting_pairs(box.points, surface), std::optional<std::size_t>(0));
+}
+
+TEST(BoundarySelfIntersections, OverlappingSurfacesCross) {
+    std::vector<Vec3> points = single_tet().points;
+    for (int k = 0; k < 4; ++k) points.push_back(points[k] + Vec3(0.2, 0.2, 0.2));
+    const auto overlapping = joined(tet_surface({0, 1, 2, 3}), tet_surface({4, 5, 6, 7}));
+    const auto pairs = self_intersecting_pairs(points, overlapping);
+    ASSERT_TRUE(pairs.has_value());
+    EXPECT_GT(*pairs, 0u);
+    // pushed far enough apart, they no longer do
+    for (int k = 4; k < 8; ++k) points[k] += Vec3(2.0, 0.0, 0.0);
+    EXPECT_EQ(self_intersecting_pairs(points, overlapping), std::optional<std::size_t>(0));
+}
+
+TEST(BoundarySelfIntersections, NonManifoldSurfacesCannotBeTold) {
+    // two tets sharing an edge only: four triangles on that edge
+    std::vector<Vec3> points = single_tet().points;  // 0 (0,0,0), 1 (1,0,0), 2 (0,1,0), 3 (0,0,1)
+    points.push_back(Vec3(-1.0, -1.0, 0.0));
+    points.push_back(Vec3(-1.0, 0.0, -1.0));
+    std::array<std::uint32_t, 4> second{0, 3, 4, 5};
+    if (orient3d(points[0], points[3], points[4], points[5]) < 0) std::swap(second[2], second[3]);
+    const auto touching = joined(tet_surface({0, 1, 2, 3}), tet_surface(second));
+    EXPECT_FALSE(self_intersecting_pairs(points, touching).has_value());
+}
+
 TEST(ImaginaryLayer, OverlappingTetsAreRefusedAndLeftUnchanged) {
     // two tets overlapping in space, no vertex shared: the boundary self-intersects
     MeshData before = single_tet(1);
@@ -387,6 +444,7 @@ TEST(ImaginaryLayer, OverlappingTetsAreRefusedAndLeftUnchanged) {
     EXPECT_FALSE(r.built);
     EXPECT_FALSE(r.already_present);
     EXPECT_NE(r.message.find("self-intersect"), std::string::npos) << r.message;
+    EXPECT_NE(r.message.find("pairs of its 8 triangles cross"), std::string::npos) << r.message;
     EXPECT_EQ(printed, "") << "TetGen's chatter reached stdout";
     EXPECT_EQ(after.points, before.points);
     EXPECT_EQ(after.tets, before.tets);
