@@ -1,5 +1,5 @@
 # src/remesh: the remeshing pre-process (imaginary layer).
-target_sources(mavr_lib PRIVATE imaginary_layer.cpp tetgen_process.cpp)
+target_sources(mavr_lib PRIVATE imaginary_layer.cpp tetgen_launch.cpp tetgen_process.cpp)
 # mavr-tetgen: the process TetGen runs in (tetgen_process.hpp); the library
 # finds it next to the running program, else here in the build.
 add_executable(mavr-tetgen tetgen_worker.cpp tetgen_process.cpp)

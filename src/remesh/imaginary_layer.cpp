@@ -23,7 +23,7 @@
 //    at most two tets, the input boundary facets are all covered from the
 //    outside, and the only faces left with one tet are the inflated hull's.
 //
-// TetGen runs in a child process (see run_tetgen()). Any failure (coincident
+// TetGen runs in a child process (remesh/tetgen_process.hpp). Any failure (coincident
 // or self-intersecting boundary, TetGen error or crash, failed check) leaves
 // the mesh unchanged and is reported in the result's message. A boundary
 // that self-intersects is refused before TetGen runs (CGAL's exact test,
@@ -40,22 +40,13 @@
 #include <Eigen/LU>
 #include <fmt/format.h>
 
-#include <fcntl.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <algorithm>
-#include <cerrno>
-#include <cstdio>
-#include <cstring>
-#include <filesystem>
-#include <malloc.h>
 #include <exception>
-#include <memory>
 #include <limits>
 #include <numeric>
 #include <optional>
 #include <span>
+#include <string>
 #include <tuple>
 #include <variant>
 
@@ -187,142 +178,10 @@ std::vector<Vec3> material_hole_points(const MeshData& mesh, const Boundary& bou
     return holes;
 }
 
-// ---- running TetGen in a child process ----------------------------------------------
-//
-// remesh/tetgen_process.hpp says why TetGen runs in a child process and how
-// the child side works. Whatever TetGen does (fail, crash, print), the
-// caller's process is untouched and its stdout silent; the result comes back
-// through a temporary file, TetGen's messages through another. The forked
-// child execs the mavr-tetgen worker when it finds it (next to the running
-// program, else where the build put it), else runs TetGen itself; it calls
-// only TetGen, malloc and stdio, which glibc keeps usable after fork() even
-// when the caller has other threads.
+// ---- TetGen ------------------------------------------------------------------------
 
-using TetgenMesh = tetgen_process::Result;  ///< TetGen's output, as plain arrays
-
-struct TetgenFailure {
-    int code = 0;      ///< TetGen's error code (3: self-intersection), 0 when it did not give one
-    std::string what;  ///< for the user
-};
-
-std::string tetgen_code_meaning(int code) {
-    switch (code) {
-    case 1: return "out of memory";
-    case 2: return "internal error";
-    case 3: return "a self-intersection was detected";
-    case 4: return "a very small input feature size was detected";
-    case 5: return "two very close input facets were detected";
-    case 10: return "an input error was detected";
-    default: return fmt::format("error code {}", code);
-    }
-}
-
-/// The first line of TetGen's messages that says something, if any.
-std::string first_message_line(std::FILE* file) {
-    std::rewind(file);
-    char line[512];
-    while (std::fgets(line, sizeof line, file)) {
-        std::string s(line);
-        const auto first = s.find_first_not_of(" \t\r\n");
-        if (first == std::string::npos) continue;
-        const auto last = s.find_last_not_of(" \t\r\n");
-        return s.substr(first, last - first + 1);
-    }
-    return {};
-}
-
-struct FileCloser {
-    void operator()(std::FILE* f) const { std::fclose(f); }
-};
-using TempFile = std::unique_ptr<std::FILE, FileCloser>;
-
-/// The mavr-tetgen worker: next to the running program (an installed or
-/// built mavr), else where this build put it (MAVR_TETGEN_WORKER: the tests'
-/// programs); empty when neither is there.
-const std::string& tetgen_worker() {
-    static const std::string path = [] {
-        std::error_code ec;
-        const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", ec);
-        if (!ec) {
-            const std::filesystem::path next = self.parent_path() / "mavr-tetgen";
-            if (::access(next.c_str(), X_OK) == 0) return next.string();
-        }
-#ifdef MAVR_TETGEN_WORKER
-        if (::access(MAVR_TETGEN_WORKER, X_OK) == 0) return std::string(MAVR_TETGEN_WORKER);
-#endif
-        return std::string();
-    }();
-    return path;
-}
-
-enum class TetgenChild { Worker, Forked };
-
-/// The worker takes PLCs of at least this many facets. Starting it costs
-/// about 5 ms (loading TetGen and the C++ runtime: cgal_sphere at 2x, two
-/// calls, 0.135 -> 0.155 s); a forked child costs nothing to start, but its
-/// resident set is the caller's plus TetGen's, which matters where both are
-/// large: hand.mesh's layer (10.3k facets) peaks at 30.9 MB forked, 27.9 MB in
-/// the worker (CGAL's hand 2x: 29.8); the benchmark's other layers have 1.0k -
-/// 4.6k facets and stay under 17 MB either way.
-constexpr int kWorkerMinFacets = 8192;
-
-/// Runs tetrahedralize(switches, in) in a child process: the mavr-tetgen
-/// worker for a large PLC when there is one (the job written to a third
-/// temporary file), else the forked child itself; also the forked child when
-/// the worker cannot read the job (another build's worker).
-std::variant<TetgenMesh, TetgenFailure> run_tetgen(const std::string& switches, tetgenio& in,
-                                                   TetgenChild child = TetgenChild::Worker) {
-    const TempFile result(std::tmpfile()), chatter(std::tmpfile());
-    if (!result || !chatter) return TetgenFailure{0, "no temporary file for TetGen's output"};
-    // The worker's arguments, made before the fork (the child only execs).
-    TempFile job;
-    std::string job_arg, result_arg;
-    if (const std::string& worker = tetgen_worker();
-        child == TetgenChild::Worker && in.numberoffacets >= kWorkerMinFacets && !worker.empty()) {
-        job.reset(std::tmpfile());
-        if (job && tetgen_process::write_job(::fileno(job.get()), switches, in)) {
-            job_arg = std::to_string(::fileno(job.get()));
-            result_arg = std::to_string(::fileno(result.get()));
-        } else {
-            job.reset();
-        }
-    }
-    std::fflush(nullptr);  // nothing buffered may be written twice
-    // Without the worker, the child's resident set starts as the caller's:
-    // the free pages of the heap are given back first, so they are not
-    // counted twice (TetGen's pools come on top, hand.mesh's layer 20.7 MB:
-    // subfaces 7.1, the flip queue 5.7, tets 3.9; hand at 2x 33.1 -> 30.9 MB).
-    if (!job) ::malloc_trim(0);
-    const pid_t pid = ::fork();
-    if (pid < 0) return TetgenFailure{0, fmt::format("cannot start TetGen: {}", std::strerror(errno))};
-    if (pid == 0) {
-        ::dup2(::fileno(chatter.get()), STDOUT_FILENO);
-        ::dup2(::fileno(chatter.get()), STDERR_FILENO);
-        if (job) {
-            for (std::FILE* f : {job.get(), result.get()}) ::fcntl(::fileno(f), F_SETFD, 0);  // kept across exec
-            ::execl(tetgen_worker().c_str(), "mavr-tetgen", job_arg.c_str(), result_arg.c_str(), nullptr);
-        }
-        tetgen_process::run_and_exit(switches, in, ::fileno(result.get()));  // no worker, or exec failed
-    }
-
-    int wstatus = 0;
-    while (::waitpid(pid, &wstatus, 0) < 0)
-        if (errno != EINTR) return TetgenFailure{0, fmt::format("lost TetGen's process: {}", std::strerror(errno))};
-    const std::string said = first_message_line(chatter.get());
-    const std::string detail = said.empty() ? std::string() : fmt::format("; it said: \"{}\"", said);
-    if (WIFSIGNALED(wstatus))
-        return TetgenFailure{0, fmt::format("TetGen crashed (signal {}){}", WTERMSIG(wstatus), detail)};
-    const int status = WIFEXITED(wstatus) ? WEXITSTATUS(wstatus) : tetgen_process::kUnknownThrow;
-    if (status > tetgen_process::kTetgenCode && status < tetgen_process::kUnknownThrow) {
-        const int code = status - tetgen_process::kTetgenCode;
-        return TetgenFailure{code, tetgen_code_meaning(code) + detail};
-    }
-    if (status == tetgen_process::kBadJob) return run_tetgen(switches, in, TetgenChild::Forked);
-    if (status != 0) return TetgenFailure{0, fmt::format("TetGen failed (status {}){}", status, detail)};
-    auto mesh = tetgen_process::read_result(::fileno(result.get()));
-    if (!mesh) return TetgenFailure{0, "TetGen's output could not be read back"};
-    return std::move(*mesh);
-}
+using TetgenMesh = tetgen_process::Result;
+using TetgenFailure = tetgen_process::Failure;
 
 double* copy_points(std::span<const Vec3> points) {
     auto* list = new double[3 * points.size()];
@@ -352,7 +211,7 @@ std::string boundary_self_intersections(std::span<const Vec3> points, std::span<
     tetgenio in;
     set_plc(in, points, facets, {});
     // p: PLC, d: detect intersecting facets (and stop), M: facets as given, Q: quiet
-    auto run = run_tetgen("pdMQ", in);
+    auto run = tetgen_process::run("pdMQ", in);
     if (const auto* out = std::get_if<TetgenMesh>(&run); out && out->num_trifaces > 0)
         return fmt::format("TetGen -d finds {} boundary triangles crossing others", out->num_trifaces);
     return {};
@@ -363,13 +222,17 @@ std::string boundary_self_intersections(std::span<const Vec3> points, std::span<
 /// The convex hull of `points` (not all coplanar), as outward triangles
 /// indexing `points`: the faces with one tet of TetGen's Delaunay
 /// tetrahedralization (exact predicates: coplanar hull points are kept).
+/// (An in-process CGAL Delaunay triangulation gives the same hull 10-40 ms
+/// sooner, but its facets come in another order, and TetGen's layer from
+/// them differs: octopus-low at 2x, 2.5-3.1e-2 -> 4.0e-2 at three targets
+/// near 0.11, the bound 4.0e-2; measured in session 17, not kept.)
 std::optional<std::vector<Triangle>> convex_hull(std::span<const Vec3> points, std::string& problem) {
     tetgenio in;
     in.firstnumber = 0;
     in.numberofpoints = static_cast<int>(points.size());
     in.pointlist = copy_points(points);
     // Q quiet, n neighbours (-1 across the hull), J every point kept at its index.
-    auto run = run_tetgen("QnJ", in);
+    auto run = tetgen_process::run("QnJ", in);
     if (auto* failure = std::get_if<TetgenFailure>(&run)) {
         problem = fmt::format("the convex hull of the input failed (TetGen: {})", failure->what);
         return std::nullopt;
@@ -749,7 +612,7 @@ Attempt tetrahedralize_layer(const MeshData& mesh, const Boundary& boundary, con
     // instead of 30.0 / 26.1, and no other benchmark input reaches 200),
     // Y: no Steiner point on any facet, M: facets kept as given (no merging
     // of coplanar ones), J: every input point kept at its index, Q: quiet.
-    auto run = run_tetgen("pq2YMJQS200", in);
+    auto run = tetgen_process::run("pq2YMJQS200", in);
     Attempt attempt;
     if (auto* failure = std::get_if<TetgenFailure>(&run)) {
         attempt.tetgen_code = failure->code;

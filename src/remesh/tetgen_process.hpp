@@ -1,5 +1,7 @@
-// TetGen (Hang Si, libtet 1.5) run in a process of its own: the child side,
-// shared by the library's forked child and the mavr-tetgen worker it execs.
+// TetGen (Hang Si, libtet 1.5) run in a process of its own. The child side
+// (tetgen_process.cpp) is shared by the library's forked child and the
+// mavr-tetgen worker it execs; the parent side, run() (tetgen_launch.cpp), is
+// the library's alone.
 //
 // TetGen 1.5.0 reports a failure by freeing its memory and throwing an int
 // (terminatetetgen()); the unwinding then destroys its tetgenmesh, which frees
@@ -14,7 +16,7 @@
 // and TetGen's switches, goes through a file too: write_job / read_job): a
 // fresh address space holds TetGen's pools alone, where a forked child's
 // resident set starts as a copy of the caller's and is the peak of the run
-// (hand.mesh at 2x: 30.9 MB forked, see imaginary_layer.cpp).
+// (hand.mesh at 2x: 30.9 MB forked, see tetgen_launch.cpp).
 #pragma once
 
 #define TETLIBRARY
@@ -27,6 +29,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <variant>
 #include <vector>
 
 namespace mavr::tetgen_process {
@@ -65,6 +68,17 @@ void set_triangle(tetgenio::facet& f, int a, int b, int c);
 bool write_job(int fd, const std::string& switches, const tetgenio& in);
 /// Reads a job from the start of fd into `in` (which then owns the arrays).
 bool read_job(int fd, std::string& switches, tetgenio& in);
+
+/// Why TetGen gave no result.
+struct Failure {
+    int code = 0;      ///< TetGen's error code (3: self-intersection), 0 when it did not give one
+    std::string what;  ///< for the user
+};
+
+/// The parent side: runs tetrahedralize(switches, in) in a child process
+/// (the mavr-tetgen worker for large PLCs, else a forked child), whatever
+/// TetGen does leaving the caller untouched and its stdout silent.
+std::variant<Result, Failure> run(const std::string& switches, tetgenio& in);
 
 /// Runs tetrahedralize(switches, in) on a thread of its own, writes the
 /// result to result_fd and exits the process (status 0, or one above).
