@@ -6,6 +6,7 @@
 #include <CGAL/Surface_mesh.h>
 #include <boost/iterator/function_output_iterator.hpp>
 
+#include <cstdint>
 #include <vector>
 
 namespace mavr {
@@ -23,6 +24,7 @@ std::optional<std::size_t> self_intersecting_pairs(std::span<const Vec3> points,
     std::vector<std::array<std::size_t, 3>> faces;
     faces.reserve(triangles.size());
     for (const auto& t : triangles) {
+        if (t[0] >= points.size() || t[1] >= points.size() || t[2] >= points.size()) return std::nullopt;
         std::array<std::size_t, 3> f{};
         for (int k = 0; k < 3; ++k) {
             std::size_t& i = index[t[k]];

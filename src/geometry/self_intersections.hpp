@@ -18,7 +18,7 @@ namespace mavr {
 /// shared edge or vertex; nullopt when the triangles are not a polygon mesh
 /// (an edge with more than two triangles, a vertex whose triangles do not
 /// form one fan, inconsistent orientations): there the count cannot be told
-/// from touching sheets. Triangles index `points`.
+/// from touching sheets; also when a triangle indexes past `points`.
 std::optional<std::size_t> self_intersecting_pairs(std::span<const Vec3> points,
                                                    std::span<const std::array<std::uint32_t, 3>> triangles);
 

@@ -429,6 +429,9 @@ TEST(BoundarySelfIntersections, NonManifoldSurfacesCannotBeTold) {
     if (orient3d(points[0], points[3], points[4], points[5]) < 0) std::swap(second[2], second[3]);
     const auto touching = joined(tet_surface({0, 1, 2, 3}), tet_surface(second));
     EXPECT_FALSE(self_intersecting_pairs(points, touching).has_value());
+    // nor a triangle naming a point that is not there
+    const std::vector<Face> dangling{{0, 1, 99}};
+    EXPECT_FALSE(self_intersecting_pairs(points, dangling).has_value());
 }
 
 TEST(ImaginaryLayer, OverlappingTetsAreRefusedAndLeftUnchanged) {
