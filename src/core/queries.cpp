@@ -4,6 +4,8 @@
 #include <mavr/tet_mesh.hpp>
 
 #include <algorithm>
+#include <array>
+#include <limits>
 
 namespace mavr {
 
@@ -101,6 +103,27 @@ void TetMesh::vertex_neighbors(VertexId v, std::vector<VertexId>& ring) const {
     std::vector<TetId>& ball = query_scratch_;
     vertex_ball(v, ball);
     ring.clear();
+    // Each neighbour is in several tets of the ball (about 4 on average):
+    // a small open-addressing set drops the repeats, so only the distinct
+    // neighbours are sorted (the sort of all of them was 2% of a fine run).
+    constexpr std::uint32_t kSlots = 256, kEmpty = std::numeric_limits<std::uint32_t>::max();
+    if (3 * ball.size() <= kSlots / 2) {
+        std::array<std::uint32_t, kSlots> seen;
+        seen.fill(kEmpty);
+        for (TetId t : ball)
+            for (VertexId w : vertices(t)) {
+                if (w == v) continue;
+                const auto id = static_cast<std::uint32_t>(w.index());
+                std::uint32_t slot = (id * 2654435761u) >> 24;  // Fibonacci hashing: 8 bits
+                while (seen[slot] != kEmpty && seen[slot] != id) slot = (slot + 1) % kSlots;
+                if (seen[slot] == kEmpty) {
+                    seen[slot] = id;
+                    ring.push_back(w);
+                }
+            }
+        std::sort(ring.begin(), ring.end());
+        return;
+    }
     for (TetId t : ball)
         for (VertexId w : vertices(t))
             if (w != v) ring.push_back(w);

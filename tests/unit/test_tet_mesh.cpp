@@ -125,6 +125,27 @@ TEST_P(EdgeFan, ShellIsCyclicAndPositivelyOriented) {
 
 INSTANTIATE_TEST_SUITE_P(ThreeToSeven, EdgeFan, ::testing::Range(3, 8));
 
+TEST(TetMesh, VertexNeighborsAreTheBallsOtherVerticesOnceInOrder) {
+    // Small balls (the set that drops repeats) and a large one (the plain
+    // sort: the axis end of a 60-tet fan has 120 tets with the dummy ones).
+    for (const MeshData& data : {five_tet_cube(), two_material_box(), edge_fan(5), edge_fan(60)}) {
+        const TetMesh m = TetMesh::from_mesh_data(data);
+        std::vector<VertexId> ring;
+        std::vector<TetId> ball;
+        for (std::size_t i = 0; i < m.vertex_capacity(); ++i) {
+            const VertexId v(static_cast<std::uint32_t>(i));
+            if (!m.is_alive(v)) continue;
+            m.vertex_ball(v, ball);
+            std::set<VertexId> expected;
+            for (TetId t : ball)
+                for (VertexId w : m.vertices(t))
+                    if (w != v) expected.insert(w);
+            m.vertex_neighbors(v, ring);
+            EXPECT_EQ(ring, std::vector<VertexId>(expected.begin(), expected.end())) << "vertex " << i;
+        }
+    }
+}
+
 TEST(TetMesh, FiveTetCube) {
     const TetMesh m = TetMesh::from_mesh_data(five_tet_cube());
     ASSERT_TRUE(m.validate().ok()) << m.validate().summary();
