@@ -17,13 +17,25 @@ std::uint64_t pack(std::int64_t i, std::int64_t j, std::int64_t k) {
 }
 }  // namespace
 
+// The grid cell of a point, as integer coordinates.
+std::array<std::int64_t, 3> FeatureCurves::cell_of(const Vec3& x) const {
+    const Vec3 c = (x - origin_) / cell_;
+    return {static_cast<std::int64_t>(std::floor(c.x())), static_cast<std::int64_t>(std::floor(c.y())),
+            static_cast<std::int64_t>(std::floor(c.z()))};
+}
+
+// The number of grid cells the box [lo, hi] (world coordinates) touches.
+double FeatureCurves::count_cells(const Vec3& lo, const Vec3& hi) const {
+    const auto a = cell_of(lo), b = cell_of(hi);
+    return double(b[0] - a[0] + 1) * double(b[1] - a[1] + 1) * double(b[2] - a[2] + 1);
+}
+
 // Calls f(key) for every grid cell the box [lo, hi] (world coordinates) touches.
 template <class F> void FeatureCurves::for_each_cell(const Vec3& lo, const Vec3& hi, F&& f) const {
-    const Vec3 a = (lo - origin_) / cell_, b = (hi - origin_) / cell_;
-    for (auto i = static_cast<std::int64_t>(std::floor(a.x())); i <= static_cast<std::int64_t>(std::floor(b.x())); ++i)
-        for (auto j = static_cast<std::int64_t>(std::floor(a.y())); j <= static_cast<std::int64_t>(std::floor(b.y())); ++j)
-            for (auto l = static_cast<std::int64_t>(std::floor(a.z())); l <= static_cast<std::int64_t>(std::floor(b.z())); ++l)
-                f(pack(i, j, l));
+    const auto a = cell_of(lo), b = cell_of(hi);
+    for (auto i = a[0]; i <= b[0]; ++i)
+        for (auto j = a[1]; j <= b[1]; ++j)
+            for (auto l = a[2]; l <= b[2]; ++l) f(pack(i, j, l));
 }
 
 void FeatureCurves::add_segment(const std::vector<Label>& labels, const Vec3& p, const Vec3& q) {
@@ -105,8 +117,7 @@ std::optional<Vec3> FeatureCurves::tip_between(const std::vector<Label>& labels,
         }
     };
     const Vec3 lo = x - Vec3::Constant(reach), hi = x + Vec3::Constant(reach);
-    const Vec3 cells = ((hi - origin_) / cell_).array().floor() - ((lo - origin_) / cell_).array().floor() + 1.0;
-    if (cells.prod() > static_cast<double>(c.tips.size())) {  // fewer tips than cells to look in
+    if (count_cells(lo, hi) > static_cast<double>(c.tips.size())) {  // fewer tips than cells to look in
         for (const Vec3& t : c.tips) consider(t);
     } else {
         for_each_cell(lo, hi, [&](std::uint64_t key) {
@@ -119,9 +130,8 @@ std::optional<Vec3> FeatureCurves::tip_between(const std::vector<Label>& labels,
 }
 
 std::uint64_t FeatureCurves::cell_key(const Vec3& x) const {
-    const Vec3 c = (x - origin_) / cell_;
-    return pack(static_cast<std::int64_t>(std::floor(c.x())), static_cast<std::int64_t>(std::floor(c.y())),
-                static_cast<std::int64_t>(std::floor(c.z())));
+    const auto c = cell_of(x);
+    return pack(c[0], c[1], c[2]);
 }
 
 void FeatureCurves::finalize() {
@@ -154,9 +164,7 @@ std::optional<Vec3> FeatureCurves::project(const std::vector<Label>& labels, con
     const auto it = curves_.find(labels);
     if (it == curves_.end()) return std::nullopt;
     const Curve& c = it->second;
-    const Vec3 g = (x - origin_) / cell_;
-    const auto ci = static_cast<std::int64_t>(std::floor(g.x())), cj = static_cast<std::int64_t>(std::floor(g.y())),
-               ck = static_cast<std::int64_t>(std::floor(g.z()));
+    const auto [ci, cj, ck] = cell_of(x);
     double best = std::numeric_limits<double>::max();
     Vec3 result;
     for (int r = 1; r <= 3 && best == std::numeric_limits<double>::max(); ++r)

@@ -51,6 +51,8 @@ private:
         std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> tip_grid;
     };
     static std::vector<Vec3> find_tips(const std::vector<std::array<Vec3, 2>>& segments);
+    std::array<std::int64_t, 3> cell_of(const Vec3& x) const;
+    double count_cells(const Vec3& lo, const Vec3& hi) const;
     std::uint64_t cell_key(const Vec3& x) const;
     template <class F> void for_each_cell(const Vec3& lo, const Vec3& hi, F&& f) const;
     std::map<std::vector<Label>, Curve> curves_;

@@ -672,9 +672,10 @@ ImaginaryLayerResult add_imaginary_layer(MeshData& mesh, const ImaginaryLayerOpt
     if (!attempt.layer) {
         // Whose fault? The input's if its boundary self-intersects; else the
         // inflated surface may fold: its convex hull cannot.
-        if (auto found = crossing ? std::string() : boundary_self_intersections(input.points, input.facets);
-            !found.empty())
-            return not_built(fmt::format("the input boundary self-intersects ({}; {})", found, attempt.problem));
+        // (Where the boundary is a polygon mesh, self_intersecting_pairs has told already.)
+        if (!crossing)
+            if (const auto found = boundary_self_intersections(input.points, input.facets); !found.empty())
+                return not_built(fmt::format("the input boundary self-intersects ({}; {})", found, attempt.problem));
         const auto convex = inflated_convex_shell(surface, problem);
         if (!convex) return not_built(problem);
         auto second = tetrahedralize_layer(mesh, *boundary, input, *convex);
