@@ -295,10 +295,23 @@ CollapseFailure check_placement(OpContext& ctx, const VertexStar& moving, const 
     // shell move too. Dummy tets only need the combinatorics.
     auto in_shell = [&](TetId t) { return std::binary_search(shell.begin(), shell.end(), t); };
     auto pos = [&](VertexId v) { return v == a || v == b ? p : mesh.position(v); };
+    // Strictly improving: the changed tets are ball(moving) (the shell among
+    // them) and, when both move, ball(staying). Each new tet above their worst
+    // means the mesh's sorted qualities rise (leximin), so no sequence of such
+    // operations comes back to where it started.
+    double worst_changed = 1.0;
+    if (options.strictly_improving) {
+        for (TetId t : moving.ball)
+            if (ctx.is_material(t)) worst_changed = std::min(worst_changed, min_sin_dihedral(mesh.corners(t)));
+        if (both_move)
+            for (TetId t : staying.ball)
+                if (ctx.is_material(t)) worst_changed = std::min(worst_changed, min_sin_dihedral(mesh.corners(t)));
+    }
+    auto refused_quality = [&](double q) { return options.strictly_improving ? q <= worst_changed : quality.refuses(q); };
     auto check_tet = [&](const std::array<VertexId, 4>& v, Label label) {
         const Vec3 q0 = pos(v[0]), q1 = pos(v[1]), q2 = pos(v[2]), q3 = pos(v[3]);
         if (orient3d(q0, q1, q2, q3) <= 0) return CollapseFailure::InvertedTet;
-        if (label > 0 && quality.refuses(min_sin_dihedral(q0, q1, q2, q3))) return CollapseFailure::QualityLoss;
+        if (label > 0 && refused_quality(min_sin_dihedral(q0, q1, q2, q3))) return CollapseFailure::QualityLoss;
         return CollapseFailure::None;
     };
     for (TetId t : moving.ball) {

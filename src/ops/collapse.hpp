@@ -54,6 +54,11 @@ CollapseKind collapse_kind(const TetMesh& mesh, const VertexStar& sa, VertexKind
 
 struct CollapseOptions {
     bool check_edge_length = true;  ///< test 2 (off in sliver removal, which collapses needles)
+    /// Every new material tet better than the worst material tet the collapse
+    /// changes, instead of the usual bound (which lets a new tet drop to the
+    /// worst of the two balls): sliver removal, whose splits would otherwise
+    /// be taken back by collapses at no gain, round after round.
+    bool strictly_improving = false;
 };
 
 /// Collapses edge (a, b). On success `survivor` is the remaining vertex.

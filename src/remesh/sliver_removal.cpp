@@ -73,7 +73,8 @@ bool try_collapse(OpContext& ctx, TetId t) {
     if (shortest * 3.0 > longest) return false;
     const VertexId a = mesh.vertex(t, kTetEdge[best][0]), b = mesh.vertex(t, kTetEdge[best][1]);
     if (!ctx.too_short(mesh.position(a), mesh.position(b))) return false;
-    return ops::collapse_edge(ctx, a, b, {.check_edge_length = false}) == ops::CollapseFailure::None;
+    return ops::collapse_edge(ctx, a, b, {.check_edge_length = false, .strictly_improving = true}) ==
+           ops::CollapseFailure::None;
 }
 
 // The worst quality of the shell of (a, b) split by a vertex at p (the

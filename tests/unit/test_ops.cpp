@@ -724,6 +724,49 @@ TEST(Collapse, EveryAcceptedCollapseLeavesAValidMeshWithTheSameTopology) {
     f.expect_valid_and_same_topology();
 }
 
+TEST(Collapse, StrictlyImprovingCollapsesRaiseTheSortedQualitiesOfTheMesh) {
+    // Sliver removal's collapses (strictly_improving): each accepted one makes
+    // the ascending list of the material tets' qualities larger (leximin), so
+    // rounds of such operations cannot come back to a mesh they left. The
+    // usual bound accepts collapses that do not (a new tet may drop to the
+    // worst of the two balls): on the same jittered grid, at least one.
+    MeshData data = cube_grid(4, [](int i, int, int) { return i < 2 ? 1 : 2; });
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> jitter(-0.2, 0.2);
+    for (Vec3& p : data.points)
+        for (int c = 0; c < 3; ++c)
+            if (p[c] > 0 && p[c] < 4) p[c] += jitter(rng);
+    auto sorted_qualities = [](const TetMesh& mesh) {
+        std::vector<double> q;
+        mesh.for_each_tet([&](TetId t) {
+            if (mesh.label(t) > 0) q.push_back(min_sin_dihedral(mesh.corners(t)));
+        });
+        std::sort(q.begin(), q.end());
+        return q;
+    };
+    std::size_t strict_accepted = 0, usual_not_improving = 0;
+    std::vector<TetMesh::EdgeRef> edges;
+    TetMesh::from_mesh_data(data).collect_edges(edges);
+    for (const bool strict : {true, false}) {
+        for (const auto& e : edges) {
+            Fixture f(data, 10.0);  // every edge short: only the quality bound decides
+            const std::vector<double> before = sorted_qualities(f.mesh);
+            if (ops::collapse_edge(f.ctx, e.a, e.b, {.strictly_improving = strict}) != ops::CollapseFailure::None) continue;
+            const std::vector<double> after = sorted_qualities(f.mesh);
+            const bool improved = std::lexicographical_compare(before.begin(), before.end(), after.begin(), after.end());
+            if (strict) {
+                ++strict_accepted;
+                EXPECT_TRUE(improved) << "edge " << e.a.index() << "-" << e.b.index();
+                f.expect_valid_and_same_topology();
+            } else if (!improved) {
+                ++usual_not_improving;
+            }
+        }
+    }
+    EXPECT_GT(strict_accepted, 0u);
+    EXPECT_GT(usual_not_improving, 0u);
+}
+
 // ---- flips -----------------------------------------------------------------
 
 TEST(Flip, EdgeRemovalImprovesAndKeepsTopology) {
