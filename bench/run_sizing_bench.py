@@ -5,8 +5,10 @@ For every input (meshes as they are; images through `mavr convert IMAGE naive.me
 5-tet mesh, background kept) it runs, one after the other on the same machine:
 
   uniform   mavr remesh IN --size-rel sB                                   (l = l_B = sB * l0)
-  graded    mavr remesh IN --size-boundary-rel sB --size-volume-rel 8      (l_V = 8 l_B)
-  graded G  the same with --gradation G (default G = 1.5, --gradations)
+  graded    mavr remesh IN --size-boundary-rel sB --size-volume-rel 8      (l_V = 8 l_B; mavr's default
+            gradation of a distance field, 2)
+  graded G  the same with --gradation G (default G = 0, the paper's field as it is, and 1.5;
+            --gradations)
   session   mavr remesh IN --size-rel 4sB,2sB,sB   (each step from the previous output, IN as reference)
   direct    mavr remesh IN --size-rel 4sB  and  2sB (the uniform run is the direct run at sB)
 
@@ -241,7 +243,7 @@ def main():
     ap.add_argument("--image-sb", type=float, default=2.0)
     ap.add_argument("--volume-rel", type=float, default=8.0)
     ap.add_argument("--grid", type=int, default=64)
-    ap.add_argument("--gradations", type=lambda t: [float(x) for x in t.split(",") if x], default=[1.5],
+    ap.add_argument("--gradations", type=lambda t: [float(x) for x in t.split(",") if x], default=[0.0, 1.5],
                     help="extra graded runs with --gradation G (comma list, empty for none)")
     ap.add_argument("--iterations", type=int, default=None,
                     help="passed to every run (default: mavr's own, 5, more for graded fields)")

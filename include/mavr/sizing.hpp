@@ -21,7 +21,10 @@
 //   combination      minimum of every field that applies at a node; nodes no
 //                    field covers take the largest size of the grid
 //   gradation G      h(y) <= h(x) + (G - 1) |x - y| between neighbouring grid
-//                    nodes (26-neighbourhood, Dijkstra), as MMG's hgrad
+//                    nodes (26-neighbourhood, Dijkstra), as MMG's hgrad.
+//                    A distance field is graded at G = 2 unless told
+//                    otherwise (SizingSpec::kDistanceGradation says why);
+//                    user fields only when asked
 //
 // Every bad value (zero, negative, NaN size, a file that does not cover the
 // mesh, an unknown label) is an Error naming the value or the file.
@@ -87,14 +90,32 @@ struct SizingSpec {
     std::string image_name;
     std::optional<BackgroundSizing> background;
     std::vector<SizingRegion> regions;
-    double gradation = 0.0;      ///< 0: off, else >= 1
+    /// 0: off, else >= 1; unset: kDistanceGradation with a distance field,
+    /// off without (user fields are the user's to grade).
+    std::optional<double> gradation;
+    /// The distance field's default gradation: the size grows at most as fast
+    /// as the distance (slope 1). Steeper, the field asks for edges longer
+    /// than the material around them holds, which no mesh follows:
+    /// quadDomainCube at l_V = 8 l_B, 89% of the edges between two volume
+    /// vertices short for their target, 74% of all edges in [4/5, 4/3] of it.
+    /// On the sizing benchmark (cgal_sphere, cleaver_spheres, t16, hand,
+    /// quadDomainCube; l_V = 8 l_B; session 18), against no gradation: edges
+    /// in [4/5, 4/3] of the local target 0.868 / 0.602 / 0.840 / 0.860 /
+    /// 0.735 -> 0.880 / 0.847 / 0.867 / 0.866 / 0.855, tets / uniform 0.225 /
+    /// 0.411 / 0.224 / 0.180 / 0.328 -> 0.287 / 0.475 / 0.270 / 0.180 /
+    /// 0.383; 1.5 keeps too many tets (0.418 / 0.588 / 0.358 / 0.243 /
+    /// 0.512), 2.5 too few edges in range (0.844 / 0.801 / 0.838 / 0.860 /
+    /// 0.820).
+    static constexpr double kDistanceGradation = 2.0;
+    /// The gradation the field is built with (0: none).
+    double effective_gradation() const { return gradation.value_or(has_distance() ? kDistanceGradation : 0.0); }
 
     bool has_distance() const { return boundary > 0 || volume > 0 || boundary_rel > 0 || volume_rel > 0; }
     bool has_user_fields() const {
         return !label_sizes.empty() || image || background || !regions.empty();
     }
     /// Anything beyond a uniform size (then a grid is built).
-    bool needs_grid() const { return has_distance() || has_user_fields() || gradation > 0; }
+    bool needs_grid() const { return has_distance() || has_user_fields() || gradation.value_or(0.0) > 0; }
     /// Throws Error for a zero, negative or NaN size, a bad grid or gradation.
     void validate() const;
 };
@@ -109,6 +130,7 @@ struct SizingStats {
     double band = 0.0;                  ///< distance from the facets within which D = 0 (l_B)
     double distance_seconds = 0.0;      ///< AABB tree + distance queries
     double seconds = 0.0;               ///< the whole field
+    double gradation = 0.0;             ///< the gradation applied (0: none)
 };
 
 /// A target edge length sampled on a regular grid (nodes origin + cell*(i,j,k)).

@@ -199,7 +199,8 @@ struct RemeshCommand {
             ->expected(1)
             ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
         app->add_option("--gradation", spec.gradation,
-                        "Limit size growth: h(y) <= h(x) + (G-1)|x-y| (MMG's hgrad, e.g. 1.3); default off");
+                        "Limit size growth: h(y) <= h(x) + (G-1)|x-y| (MMG's hgrad, e.g. 1.3); 0: none. Default: 2 "
+                        "with a distance field (--size-boundary/--size-volume), else none");
         app->add_option("--iterations", options.iterations,
                         "Split/collapse/flip/smooth iterations (default 5; with a sizing field whose sizes span a "
                         "factor R, 5 + ceil(log2 R))")

@@ -678,11 +678,13 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
         if (!spec.has_distance() && !(spec.uniform > 0) && !(spec.uniform_rel > 0)) spec.uniform = uniform;
         const SizingField field = SizingField::build(model, spec);
         const SizingStats& s = field.stats();
-        progress.line("sizing: {}x{}x{} grid, sizes [{:.4g}, {:.4g}]{}, {:.2f} s", s.nodes[0], s.nodes[1], s.nodes[2],
+        progress.line("sizing: {}x{}x{} grid, sizes [{:.4g}, {:.4g}]{}{}, {:.2f} s", s.nodes[0], s.nodes[1], s.nodes[2],
                       s.min_size, s.max_size,
                       spec.has_distance() ? fmt::format(", distance field l_B {:.4g} l_V {:.4g} from {} facets in {:.2f} s",
                                                         s.boundary, s.volume, s.interface_facets, s.distance_seconds)
                                           : std::string(),
+                      s.gradation > 0 ? fmt::format(", gradation {:.3g}{}", s.gradation, spec.gradation ? "" : " (default)")
+                                      : std::string(),
                       s.seconds);
         summary.sizing_stats = std::make_shared<SizingStats>(s);
         target = field.function();

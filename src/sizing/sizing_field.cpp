@@ -286,8 +286,8 @@ void SizingSpec::validate() const {
         throw Error(fmt::format("--distance-grid: must be between 1 and 4096 cells (got {})", distance_grid));
     for (const auto& [label, h] : label_sizes) check_size(h, fmt::format("--label-size {}", label));
     for (const auto& r : regions) check_size(r.size, fmt::format("--size-region {}", r.text));
-    if (gradation != 0.0 && !(std::isfinite(gradation) && gradation >= 1.0))
-        throw Error(fmt::format("--gradation: must be a number >= 1 (got {})", gradation));
+    if (gradation && *gradation != 0.0 && !(std::isfinite(*gradation) && *gradation >= 1.0))
+        throw Error(fmt::format("--gradation: must be a number >= 1, or 0 for none (got {})", *gradation));
     if (background && background->values.size() != background->mesh.points.size())
         throw Error(fmt::format("{}: {} sizes for {} vertices", background->name, background->values.size(),
                                 background->mesh.points.size()));
@@ -585,7 +585,8 @@ SizingField SizingField::build(const TetMesh& mesh, const SizingSpec& spec) {
     for (double& v : h)
         if (!std::isfinite(v)) v = hmax;
 
-    if (spec.gradation > 0) apply_gradation(h, g.dims, g.cell, spec.gradation);
+    stats.gradation = spec.effective_gradation();
+    if (stats.gradation > 0) apply_gradation(h, g.dims, g.cell, stats.gradation);
 
     stats.min_size = *std::min_element(h.begin(), h.end());
     stats.max_size = *std::max_element(h.begin(), h.end());

@@ -352,6 +352,45 @@ TEST(Gradation, BoundHoldsBetweenNeighbouringNodes) {
     EXPECT_GT(limited, 100);  // the small sphere spread out
 }
 
+TEST(Gradation, DistanceFieldIsGradedAtSlopeOneUnlessToldOtherwise) {
+    // l_V - l_B = 0.75 over a largest distance of 0.5: the raw field grows
+    // 1.5 times faster than the distance. By default it is limited to slope 1
+    // (G = 2); --gradation 0 gives the paper's formula as it is.
+    const MeshData box = unit_box(4);
+    SizingSpec spec;
+    spec.boundary = 0.05;
+    spec.volume = 0.8;
+    spec.distance_grid = 20;
+    auto steepest = [](const SizingField& f) {
+        const auto n = f.nodes();
+        double slope = 0;
+        for (int k = 0; k + 1 < n[2]; ++k)
+            for (int j = 0; j < n[1]; ++j)
+                for (int i = 0; i < n[0]; ++i)
+                    slope = std::max(slope, std::abs(f.node_value(i, j, k + 1) - f.node_value(i, j, k)) / f.cell());
+        return slope;
+    };
+    const SizingField graded = SizingField::build(box, spec);
+    EXPECT_DOUBLE_EQ(graded.stats().gradation, SizingSpec::kDistanceGradation);
+    EXPECT_LE(steepest(graded), 1.0 + 1e-9);
+    spec.gradation = 0.0;
+    const SizingField raw = SizingField::build(box, spec);
+    EXPECT_DOUBLE_EQ(raw.stats().gradation, 0.0);
+    EXPECT_GT(steepest(raw), 1.3);
+    // the gradation only lowers sizes: the interfaces keep theirs, the inside gets smaller
+    EXPECT_DOUBLE_EQ(graded.stats().min_size, raw.stats().min_size);
+    EXPECT_LT(graded.stats().max_size, raw.stats().max_size);
+    for (int k = 0; k < raw.nodes()[2]; ++k)
+        for (int j = 0; j < raw.nodes()[1]; ++j)
+            for (int i = 0; i < raw.nodes()[0]; ++i) EXPECT_LE(graded.node_value(i, j, k), raw.node_value(i, j, k));
+    // user fields alone are not graded unless asked
+    SizingSpec user;
+    user.uniform = 1.0;
+    user.distance_grid = 20;
+    user.regions.push_back(parse_sizing_region("sphere:0.5,0.5,0.5,0.2=0.01"));
+    EXPECT_DOUBLE_EQ(SizingField::build(box, user).stats().gradation, 0.0);
+}
+
 TEST(Gradation, DijkstraOnAHandMadeLine) {
     std::vector<double> h = {5, 5, 1, 5, 5, 0.5};
     apply_gradation(h, {6, 1, 1}, 1.0, 2.0);  // slope 1 per cell
