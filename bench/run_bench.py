@@ -263,6 +263,10 @@ COLUMNS = [  # key, header, format
 ]
 
 
+# mavr's "preprocess: ... imaginary layer ... in X s, ..., Y s" progress line.
+PREPROCESS_LINE = re.compile(r"^preprocess: .* in ([0-9.]+) s, projection .*, ([0-9.]+) s$", re.M)
+
+
 def cell(row, key, fmt):
     v = row.get(key)
     if v is None:
@@ -295,6 +299,10 @@ def bench_one(args, tool, src, label, size, tets_in, workdir, floor_info=None):
     row["peak_mb_floor"] = floor
     if run.peak_mb is not None and run.peak_mb <= floor + 1.0:
         row["peak_mb"] = f"<={floor:.0f}"  # the tool used less than the measurable floor
+    if tool == "mavr":  # its fixed cost, from the progress line (issue 3's speed target)
+        pre = PREPROCESS_LINE.search(run.stderr)
+        if pre:
+            row["layer_seconds"], row["preprocess_seconds"] = float(pre.group(1)), float(pre.group(2))
     reported = last_json_line(run.stdout) or {}
     if isinstance(reported.get("seconds"), (int, float)):
         row["tool_seconds"] = reported["seconds"]  # the tool's own remeshing-only time

@@ -56,8 +56,9 @@ def score(rows):
            [f"{name(k)} {m['dihedral_min']:.1f}" for k, m in smooth if m["dihedral_min"] < 25])
     target(">= 90% of the edges in range", len(ran), sum(m["edges_in_range"] >= 0.9 for _, m, _ in ran),
            [f"{name(k)} {m['edges_in_range']:.3f}" for k, m, _ in ran if m["edges_in_range"] < 0.9])
-    measurable = [(k, m) for k, m, _ in ran if not m.get("hausdorff_floor") or m["hausdorff_bound"] >= m["hausdorff_floor"]]
-    under_floor = len(ran) - len(measurable)
+    measurable = [(k, m) for k, m, _ in ran if m.get("hausdorff_bound") is not None
+                  and (not m.get("hausdorff_floor") or m["hausdorff_bound"] >= m["hausdorff_floor"])]
+    under_floor = sum(1 for _, m, _ in ran if m.get("hausdorff_bound") is not None) - len(measurable)
     target(f"within L/2/diag ({under_floor} more with the bound under meshcheck's floor)", len(measurable),
            sum(m["hausdorff_rel_max"] <= m["hausdorff_bound"] for _, m in measurable),
            [f"{name(k)} {m['hausdorff_rel_max']:.3g} > {m['hausdorff_bound']:.3g}"
@@ -75,6 +76,15 @@ def score(rows):
     for label, values in speed.items():
         values.sort()
         lines.append(f"speed {label} (CGAL cpu / mavr cpu): " + ", ".join(f"{x:.1f}x {i}" for x, i in values))
+    # What a 10x target leaves mavr: CGAL's whole run / 10, against the time
+    # mavr spends before its first iteration (its imaginary layer, features,
+    # MLS model), which no remeshing loop can make up for.
+    fixed = [(k, m, c) for k, m, c in hboth if m.get("preprocess_seconds") is not None and c.get("cpu_seconds")]
+    if fixed:
+        over = [(k, m, c) for k, m, c in fixed if m["preprocess_seconds"] > 0.1 * c["cpu_seconds"]]
+        lines.append(f"mavr's preprocess alone above CGAL cpu / 10: {len(over)}/{len(fixed)}"
+                     + (" (" + ", ".join(f"{name(k)} {m['preprocess_seconds']:.3f} s, layer {m['layer_seconds']:.3f} s"
+                                         f" > {0.1 * c['cpu_seconds']:.3f} s" for k, m, c in over) + ")" if over else ""))
     memory = [(k, _mb(m.get("peak_mb")), _mb(c.get("peak_mb"))) for k, m, c in hboth]
     memory = [(k, a, b) for k, a, b in memory if a is not None or b is not None]
     target("peak memory below CGAL's (where measurable)", len(memory),

@@ -120,6 +120,13 @@ struct RemeshSummary {
     /// short edges in the mesh.
     std::map<std::string, std::size_t> collapse_attempts;
     LowQualitySummary low_quality;
+    /// Wall time of the preprocess (seconds): the imaginary layer, the sizing
+    /// field, the features (creases, curves embedded, vertex kinds) and the
+    /// models (junction curves, MLS samples and index); `total` also counts
+    /// building the mesh's adjacency and the checks.
+    struct PreprocessSeconds {
+        double imaginary_layer = 0.0, sizing = 0.0, features = 0.0, models = 0.0, total = 0.0;
+    } preprocess;
     double seconds = 0.0;
 };
 

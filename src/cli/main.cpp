@@ -67,8 +67,12 @@ nlohmann::json summary_json(const RemeshSummary& s) {
     const nlohmann::json low_quality = {{"threshold_deg", q.threshold}, {"tets", q.tets}, {"on_features", q.on_features},
                                         {"on_junctions", q.on_junctions}, {"not_remeshed", q.not_remeshed},
                                         {"places", q.places}, {"worst_places", places}};
+    const RemeshSummary::PreprocessSeconds& pre = s.preprocess;
+    const nlohmann::json preprocess = {{"imaginary_layer", pre.imaginary_layer}, {"sizing", pre.sizing},
+                                       {"features", pre.features}, {"models", pre.models}, {"total", pre.total}};
     return {{"target_edge_length", s.target_edge_length}, {"imaginary_layer", s.imaginary_layer},
-            {"projection", s.projection}, {"features", s.features}, {"phases", phases},
+            {"projection", s.projection}, {"features", s.features}, {"preprocess_seconds", preprocess},
+            {"phases", phases},
             {"collapse_attempts", s.collapse_attempts}, {"low_quality", low_quality}, {"seconds", s.seconds}};
 }
 

@@ -652,8 +652,11 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
 
     // Preprocess: imaginary layer, closed complex, feature complex, models.
     MeshData data = input;
+    RemeshSummary::PreprocessSeconds& pre = summary.preprocess;
     if (options.imaginary_layer) {
+        const auto start = Clock::now();
         const ImaginaryLayerResult layer = add_imaginary_layer(data);
+        pre.imaginary_layer = seconds_since(start);
         summary.imaginary_layer = layer.already_present ? "present in the input (kept)"
                                   : layer.built ? fmt::format("built ({} tets)", layer.tets_added)
                                                 : "not built: " + layer.message;
@@ -676,7 +679,9 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
     if (!target && options.sizing_spec && options.sizing_spec->needs_grid()) {
         SizingSpec spec = *options.sizing_spec;
         if (!spec.has_distance() && !(spec.uniform > 0) && !(spec.uniform_rel > 0)) spec.uniform = uniform;
+        const auto start = Clock::now();
         const SizingField field = SizingField::build(model, spec);
+        pre.sizing = seconds_since(start);
         const SizingStats& s = field.stats();
         progress.line("sizing: {}x{}x{} grid, sizes [{:.4g}, {:.4g}]{}{}, {:.2f} s", s.nodes[0], s.nodes[1], s.nodes[2],
                       s.min_size, s.max_size,
@@ -699,6 +704,7 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
     check_feasible(mesh, target, uniform_target);
     summary.sizing = target;
     // Features (issue 5): creases label the imaginary tets, user polylines become tagged edges.
+    auto step_start = Clock::now();
     RunFeatures run_features = prepare_run_features(mesh, data, options, target, progress);
     summary.features = run_features.summary;
     features::Prepared& feature_prep = run_features.prepared;
@@ -712,6 +718,8 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
     if (options.protect_boundaries)
         for (auto& k : kinds)
             if (k != VertexKind::Volume) k = VertexKind::Corner;
+    pre.features = seconds_since(step_start);
+    step_start = Clock::now();
     FeatureCurves curves =
         reference_mesh ? reference_feature_curves(*reference_mesh, mesh, &feature_prep.tags, feature_prep.curve_geometry)
                        : feature_curves(mesh, &feature_prep.tags, feature_prep.curve_geometry);
@@ -725,15 +733,17 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
     }();
     summary.projection = projection_name(mls.projection());
     forget_staircase_tips(curves, mls);
+    pre.models = seconds_since(step_start);
+    pre.total = seconds_since(t0);
     {
         std::size_t count[4] = {0, 0, 0, 0};
         for (std::size_t v = 0; v < kinds.size(); ++v)
             if (mesh.is_alive(VertexId(v)) && !mesh.is_dummy(VertexId(v))) ++count[dimension(kinds[v])];
         progress.line("preprocess: {} tets, {} vertices (volume {}, surface {}, feature {}, corner {}), "
-                      "imaginary layer {}, projection {} ({} samples), {} feature segments, {:.2f} s",
+                      "imaginary layer {} in {:.3f} s, projection {} ({} samples), {} feature segments, {:.3f} s",
                       mesh.num_tets(), mesh.num_vertices() - 1, count[3], count[2], count[1], count[0],
-                      summary.imaginary_layer, summary.projection, mls.num_samples(), curves.num_segments(),
-                      seconds_since(t0));
+                      summary.imaginary_layer, pre.imaginary_layer, summary.projection, mls.num_samples(), curves.num_segments(),
+                      pre.total);
     }
 
     ops::OpContext ctx{.mesh = mesh,
