@@ -157,29 +157,14 @@ VsaResult segment_vsa(const OuterBoundary& b, const VsaOptions& options) {
     VsaResult result;
     if (b.size() == 0) return result;
     Vsa vsa{b, {}, {}, {}};
-    // one proxy per component of the facet graph, seeded at its first facet
-    {
-        std::vector<int> comp(b.size(), -1);
-        std::vector<std::size_t> stack;
-        for (std::size_t s = 0; s < b.size(); ++s) {
-            if (comp[s] >= 0) continue;
-            comp[s] = 1;
+    // One proxy per component of the facet graph, seeded at its first facet
+    // (the components are numbered in the order of their first facets).
+    const std::vector<int> component = segment_by_creases(b, {});
+    for (std::size_t s = 0; s < b.size(); ++s)
+        if (component[s] == static_cast<int>(vsa.seed.size())) {
             vsa.seed.push_back(s);
             vsa.proxy.push_back(b.normal[s]);
-            stack.assign(1, s);
-            while (!stack.empty()) {
-                const std::size_t f = stack.back();
-                stack.pop_back();
-                for (int k = 0; k < 3; ++k) {
-                    const int g = b.neighbor[f][k];
-                    if (g >= 0 && comp[static_cast<std::size_t>(g)] < 0) {
-                        comp[static_cast<std::size_t>(g)] = 1;
-                        stack.push_back(static_cast<std::size_t>(g));
-                    }
-                }
-            }
         }
-    }
     double total_area = 0;
     for (double a : b.area) total_area += a;
     const double bound = options.error > 0 ? options.error : 0.02;
