@@ -73,9 +73,30 @@ std::vector<std::vector<VertexId>> tagged_chains(const EdgeTags& tags, std::vect
 // A voxel staircase can pass both (its steps are closed creases meeting at
 // junctions): its polylines are one or two edges long (totalseg: 15275 crease
 // edges on 11044 polylines), a box's are long (quadDomainCube 336 on 12, t16
-// 216 on 21), so at least 4 edges per polyline are asked for too.
-bool looks_piecewise_smooth(std::size_t crease_edges, std::size_t open, std::size_t turns, std::size_t chains) {
-    return chains > 0 && open == 0 && turns == 0 && crease_edges >= 4 * chains;
+// 216 on 21), so at least 4 edges per polyline are asked for too, or
+// polylines that are long for the target: a staircase's steps are a voxel or
+// two, never several targets, where a coarse box's edges are one mesh edge
+// each (mmg_cube, 12 tets: 16 crease edges on 12 polylines; refused, the box
+// came out rounded, 15-24% of its diagonal off at 0.1x-1x).
+constexpr double kLongPolyline = 3.0;  // mean polyline length, in local targets
+
+bool looks_piecewise_smooth(std::size_t crease_edges, std::size_t open, std::size_t turns, std::size_t chains,
+                            double mean_chain_targets) {
+    return chains > 0 && open == 0 && turns == 0 &&
+           (crease_edges >= 4 * chains || mean_chain_targets >= kLongPolyline);
+}
+
+// The mean length of the polylines, each edge measured in its local target.
+double mean_chain_targets(const TetMesh& mesh, const std::vector<std::vector<VertexId>>& chains,
+                          const std::function<double(const Vec3&)>& target) {
+    if (chains.empty() || !target) return 0.0;  // no target: no scale to judge by
+    double total = 0.0;
+    for (const auto& c : chains)
+        for (std::size_t k = 0; k + 1 < c.size(); ++k) {
+            const Vec3 &p = mesh.position(c[k]), &q = mesh.position(c[k + 1]);
+            total += (p - q).norm() / target(0.5 * (p + q));
+        }
+    return total / static_cast<double>(chains.size());
 }
 
 // --features auto on a network that is nearly clean: a box whose faces a
@@ -157,7 +178,10 @@ void detect_creases(TetMesh& mesh, const FeatureOptions& options, const std::fun
     analyse();
     std::string repaired;
     if (automatic) {
-        auto clean = [&] { return looks_piecewise_smooth(creases.size(), open.size(), turns.size(), chains.size()); };
+        auto clean = [&] {
+            return looks_piecewise_smooth(creases.size(), open.size(), turns.size(), chains.size(),
+                                          mean_chain_targets(mesh, chains, target));
+        };
         const std::string found = fmt::format("{} of them bounding no region, {} sharp turns on {} polylines",
                                               open.size(), turns.size(), chains.size());
         const std::size_t all = creases.size();

@@ -413,6 +413,26 @@ TEST(AutoFeatures, DentedBoxKeepsTheBoxEdgesOnly) {
         }
 }
 
+// --features auto on a box of one cube (5 tets): its 12 creases are one mesh
+// edge each, like a voxel staircase's steps, but long for a fine target: kept
+// (the box stays a box); at a target as long as the box's edges, refused.
+TEST(AutoFeatures, CoarseBoxKeepsItsEdgesWhenTheyAreLongForTheTarget) {
+    auto detect = [](double target) {
+        MeshData data = cube_grid(1);
+        EXPECT_TRUE(add_imaginary_layer(data).built);
+        TetMesh mesh = TetMesh::from_mesh_data(data);
+        FeatureOptions options;
+        options.detection = FeatureDetection::Auto;
+        return features::prepare_features(mesh, data, options, [target](const Vec3&) { return target; });
+    };
+    const auto fine = detect(0.1);
+    EXPECT_TRUE(fine.creases_kept) << fine.summary;
+    EXPECT_EQ(fine.input_features.polylines.size(), 12u) << fine.summary;
+    const auto coarse = detect(1.0);
+    EXPECT_FALSE(coarse.creases_kept) << coarse.summary;
+    EXPECT_TRUE(coarse.input_features.polylines.empty()) << coarse.summary;
+}
+
 TEST(UserFeatures, PolylineTextAndMeditFeatureFiles) {
     const MeshData data = cube_grid(4);
     const auto dir = std::filesystem::temp_directory_path() / "mavr_test_features";
