@@ -5,6 +5,7 @@
 
 #include "geometry/feature_curves.hpp"
 #include "geometry/mls.hpp"
+#include "geometry/tet_shape.hpp"
 
 #include <mavr/predicates.hpp>
 
@@ -16,6 +17,17 @@
 namespace mavr::ops {
 
 namespace {
+
+/// sin(5 degrees): the quality a projected split may always go down to. The
+/// far projections the tests keep (Split.FarProjectionMakesPartOfTheWay,
+/// Split.CurveEdgeIsSplitOnTheSharpTurnOfItsCurve) make tets of 6-9 degrees
+/// that the smoothing lifts; the flattening ones, 0.5-1 degree.
+constexpr double kProjectionFloor = 0.087155742747658166;
+/// How far from the midpoint, in edge lengths, a projection must stay
+/// clear of kProjectionFloor (nearer, the smoothing lifts what it makes):
+/// against the floor everywhere, 14 of the 31 benchmark runs changed and
+/// cgal_elephant 0.5x went over its fidelity bound (5.08 -> 5.67e-4).
+constexpr double kFarProjection = 0.25;
 
 // Twice the area-weighted normal of the edge's facets between the labels lo
 // and hi, oriented from lo to hi (the MLS model's orientation): the facets
@@ -86,14 +98,41 @@ SplitFailure split_edge(OpContext& ctx, VertexId a, VertexId b, TetId start, con
         const std::array<VertexId, 2> lower_then_upper{b, a};  // (.. m .. b ..) first, as the shell's order
         return plan_subdivision(mesh, shell, lower_then_upper, mv, plan);
     };
+    // The worst new material tet of the planned subdivision.
+    auto planned_quality = [&] {
+        double worst = 1.0;
+        for (const NewTet& t : plan.new_tets)
+            if (t.label > 0) {
+                const std::array<Vec3, 4> c{mesh.position(t.v[0]), mesh.position(t.v[1]), mesh.position(t.v[2]),
+                                            mesh.position(t.v[3])};
+                worst = std::min(worst, min_sin_dihedral(c));
+            }
+        return worst;
+    };
+    // A far projected position must not flatten the tets around the edge:
+    // moved more than kFarProjection of the edge's length from the midpoint,
+    // no new tet under kProjectionFloor (5 degrees) and under half the worst
+    // tet it replaces. A projection that far squashes the tets around the edge
+    // (a 2x2x2-voxel image refined to an eighth of its voxels: PSS surfaces
+    // rounding the image box's corners by several target lengths, the
+    // projections moving split vertices by the edge's length, tets of 0.0
+    // degrees after the first split pass); a nearer one (the interface a
+    // little off the edge, a curve's sharp turn) is left to the smoothing,
+    // which lifts its tets.
+    double worst_before = 1.0;
+    for (TetId t : shell)
+        if (ctx.is_material(t)) worst_before = std::min(worst_before, min_sin_dihedral(mesh.corners(t)));
+    const double floor = std::min(kProjectionFloor, 0.5 * worst_before);
+    const double far = kFarProjection * (mesh.position(a) - mesh.position(b)).norm();
+    auto good_enough = [&](const Vec3& p) { return (p - m).norm() <= far || planned_quality() >= floor; };
     // The projected position, else the first of the points 1/2 and 1/4 of the
-    // way there from the midpoint that keeps every tet positive, else the
-    // midpoint: a far projection (a coarse step of a session seen from the
-    // original's interface) still makes part of the way, and the smoothing
-    // goes on from there.
+    // way there from the midpoint that keeps every tet positive and passes
+    // the bound above, else the midpoint: a far projection (a coarse step of
+    // a session seen from the original's interface) still makes part of the
+    // way, and the smoothing goes on from there.
     auto plan_towards = [&](const Vec3& p) {
         for (double t : {1.0, 0.5, 0.25})
-            if (plan_at(m + t * (p - m))) return true;
+            if (const Vec3 x = m + t * (p - m); plan_at(x) && good_enough(x)) return true;
         return false;
     };
     if (!(projected && plan_towards(*projected)) && !plan_at(m)) {

@@ -113,7 +113,10 @@ INSTANTIATE_TEST_SUITE_P(
                       RemeshCase{"meshes/selfintersecting_ring.mesh", "--size-rel 1", 15.0, 0.01},
                       RemeshCase{"meshes/ircad_tets_labled.mesh", "--size-rel 1", 5.0},
                       RemeshCase{"images/cleaver_spheres_argmax.inr.gz", "--size 2", 15.0},
-                      RemeshCase{"images/12323.inr", "--size 100", 5.0, 0.5}),  // 2x2x2 voxels: smoothing moves up to a voxel
+                      RemeshCase{"images/12323.inr", "--size 100", 5.0, 0.5},  // 2x2x2 voxels: smoothing moves up to a voxel
+                      // refined to an eighth of its voxels: far PSS projections flattened tets (0.0 degrees,
+                      // 100 of them flat) before split_edge's floor
+                      RemeshCase{"images/420.inr", "--size 12.5", 2.0, 0.5}),
     [](const auto& info) {
         std::string name = fs::path(info.param.input).stem().stem().string();
         for (auto& ch : name)
