@@ -119,12 +119,18 @@ SplitFailure split_edge(OpContext& ctx, VertexId a, VertexId b, TetId start, con
     // degrees after the first split pass); a nearer one (the interface a
     // little off the edge, a curve's sharp turn) is left to the smoothing,
     // which lifts its tets.
-    double worst_before = 1.0;
-    for (TetId t : shell)
-        if (ctx.is_material(t)) worst_before = std::min(worst_before, min_sin_dihedral(mesh.corners(t)));
-    const double floor = std::min(kProjectionFloor, 0.5 * worst_before);
     const double far = kFarProjection * (mesh.position(a) - mesh.position(b)).norm();
-    auto good_enough = [&](const Vec3& p) { return (p - m).norm() <= far || planned_quality() >= floor; };
+    std::optional<double> floor;  // found when a far position is first tried (the shell's tets are as they were)
+    auto good_enough = [&](const Vec3& p) {
+        if ((p - m).norm() <= far) return true;
+        if (!floor) {
+            double worst_before = 1.0;
+            for (TetId t : shell)
+                if (ctx.is_material(t)) worst_before = std::min(worst_before, min_sin_dihedral(mesh.corners(t)));
+            floor = std::min(kProjectionFloor, 0.5 * worst_before);
+        }
+        return planned_quality() >= *floor;
+    };
     // The projected position, else the first of the points 1/2 and 1/4 of the
     // way there from the midpoint that keeps every tet positive and passes
     // the bound above, else the midpoint: a far projection (a coarse step of
