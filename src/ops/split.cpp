@@ -18,10 +18,11 @@ namespace mavr::ops {
 
 namespace {
 
-/// sin(5 degrees): the quality a projected split may always go down to. The
-/// far projections the tests keep (Split.FarProjectionMakesPartOfTheWay,
-/// Split.CurveEdgeIsSplitOnTheSharpTurnOfItsCurve) make tets of 6-9 degrees
-/// that the smoothing lifts; the flattening ones, 0.5-1 degree.
+/// sin(5 degrees): the quality a far projected split may always go down to.
+/// The part of the way Split.FarProjectionMakesPartOfTheWay keeps makes a
+/// tet of 6 degrees that the smoothing lifts (a curve's sharp turn, nearer,
+/// 9 degrees); the flattening projections of the 2x2x2-voxel images made
+/// 0.5-1 degree.
 constexpr double kProjectionFloor = 0.087155742747658166;
 /// How far from the midpoint, in edge lengths, a projection must stay
 /// clear of kProjectionFloor (nearer, the smoothing lifts what it makes):
