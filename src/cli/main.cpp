@@ -37,6 +37,11 @@ struct ReportOutputs {
         app.add_option("--report", json, "Write the quality and topology report as JSON to this file");
         app.add_option("--svg", svg, "Write the dihedral-angle and radius-ratio histograms as an SVG picture");
     }
+    /// Before the work: the report files' folders exist and are writable.
+    void check_writable() const {
+        if (!json.empty()) io::check_writable(json);
+        if (!svg.empty()) io::check_writable(svg);
+    }
     /// `extra`: sections added to the JSON report (e.g. "cleanup", "remesh").
     void write(const QualityReport& report, const std::string& title, const nlohmann::json& extra = nullptr) const {
         if (!json.empty()) {
@@ -94,6 +99,7 @@ struct InfoCommand {
         app->callback([this] { run(); });
     }
     void run() const {
+        outputs.check_writable();
         const MeshData mesh = load_input(input, image);
         QualityReportOptions options;
         if (target > 0) options.target_edge_length = target;
@@ -118,6 +124,7 @@ struct ConvertCommand {
         app->callback([this] { run(); });
     }
     void run() const {
+        io::check_writable(output);
         const MeshData mesh = load_clean_input(input, image, cleanup, {}, &std::cerr).mesh;
         write_mesh(output, mesh);
         std::cerr << fmt::format("mavr: wrote {} ({} vertices, {} tets)\n", output, mesh.points.size(), mesh.tets.size());
@@ -292,7 +299,11 @@ struct RemeshCommand {
         } else {
             for (int k = 1; k <= steps; ++k) names.push_back(step_output_name(output, k, steps));
         }
-        for (const auto& n : names) mesh_format_from_path(n);
+        for (const auto& n : names) {
+            mesh_format_from_path(n);
+            io::check_writable(n);
+        }
+        outputs.check_writable();
 
         if (!sizing_image.empty()) {
             spec.image = read_scalar_image(sizing_image);

@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include <fstream>
+#include <unistd.h>
 #include <random>
 #include <system_error>
 
@@ -44,6 +45,18 @@ void write_atomically(const std::filesystem::path& path,
 
 void write_text_atomically(const std::filesystem::path& path, std::string_view text) {
     write_atomically(path, [&](std::ostream& out) { out.write(text.data(), static_cast<std::streamsize>(text.size())); });
+}
+
+void check_writable(const std::filesystem::path& path) {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    if (fs::is_directory(path, ec))
+        throw Error(fmt::format("{}: is a folder, not a file to write", path.string()));
+    const fs::path folder = path.has_parent_path() ? path.parent_path() : fs::path(".");
+    if (!fs::is_directory(folder, ec))
+        throw Error(fmt::format("{}: cannot be written, no folder {}", path.string(), folder.string()));
+    if (::access(folder.c_str(), W_OK) != 0)
+        throw Error(fmt::format("{}: cannot be written, the folder {} is not writable", path.string(), folder.string()));
 }
 
 }  // namespace mavr::io

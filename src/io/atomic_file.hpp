@@ -18,4 +18,9 @@ void write_atomically(const std::filesystem::path& path,
 /// Convenience: writes a whole string.
 void write_text_atomically(const std::filesystem::path& path, std::string_view text);
 
+/// Throws mavr::Error naming `path` when it could not be written there: its
+/// folder missing or not writable, or `path` itself a folder. For the
+/// commands to check their outputs before long work rather than after it.
+void check_writable(const std::filesystem::path& path);
+
 }  // namespace mavr::io

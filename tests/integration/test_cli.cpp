@@ -269,6 +269,28 @@ TEST(Errors, UnreadableAndMalformedInputsNameTheFileAndLeaveNoOutput) {
     for (const auto& e : fs::directory_iterator(dir)) EXPECT_EQ(e.path().extension() == ".tmp", false) << e.path();
 }
 
+TEST(Errors, UnwritableOutputsAreRefusedBeforeTheWork) {
+    // An output (mesh, report, picture) in a folder that does not exist is
+    // refused at once, naming it: the remesh does not run first.
+    const std::string in = std::string(MAVR_FIXTURES_DIR) + "/../../examples/sphere.mesh";
+    const fs::path dir = temp_dir();
+    const std::string nowhere = (dir / "no_such_folder").string();
+    const std::string ok = (dir / "out.mesh").string();
+    for (const std::string args : {"remesh " + in + " -o " + nowhere + "/x.mesh --size 0.2",
+                                   "remesh " + in + " -o " + ok + " --size 0.2 --report " + nowhere + "/r.json",
+                                   "remesh " + in + " -o " + ok + " --size 0.2 --svg " + nowhere + "/r.svg",
+                                   "remesh " + in + " -o " + dir.string() + " --size 0.2",
+                                   "convert " + in + " " + nowhere + "/x.vtu",
+                                   "info " + in + " --report " + nowhere + "/r.json"}) {
+        const CommandResult r = run(kMavr + " " + args);
+        EXPECT_NE(r.status, 0) << args;
+        EXPECT_NE(r.out.find("mavr: error:"), std::string::npos) << args << "\n" << r.out;
+        EXPECT_EQ(r.out.find("preprocess:"), std::string::npos) << args << "\n" << r.out;  // nothing was remeshed
+    }
+    EXPECT_FALSE(fs::exists(ok));
+    EXPECT_FALSE(fs::exists(nowhere));
+}
+
 TEST(Errors, WrongOptionsAreRejected) {
     const std::string in = std::string(MAVR_FIXTURES_DIR) + "/../../examples/sphere.mesh";
     for (const std::string args : {"remesh " + in + " -o x.mesh", "remesh " + in + " -o x.mesh --size -1",
