@@ -779,11 +779,16 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
         ctx.editable_label = [selected](Label l) { return l <= 0 || std::binary_search(selected.begin(), selected.end(), l); };
     }
 
-    // Runs one operation pass and adds its wall time to `seconds`.
-    auto timed = [](double& seconds, auto&& pass) {
+    // Runs one operation pass and adds its wall time to `seconds`; a pass of
+    // more than a few seconds (the first passes of a fine run) says so when
+    // it ends, so that a long iteration is not silent until its line.
+    constexpr double kLongPass = 5.0;
+    auto timed = [&](double& seconds, const char* what, auto&& pass) {
         const auto start = Clock::now();
         const std::size_t count = pass();
-        seconds += seconds_since(start);
+        const double took = seconds_since(start);
+        seconds += took;
+        if (took >= kLongPass) progress.line("  ... {} {}, {} tets, {:.2f} s", count, what, mesh.num_tets(), took);
         return count;
     };
     auto record = [&](RemeshPhaseStats s, Clock::time_point start) {
@@ -801,14 +806,14 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
     for (int it = 1; it <= iterations; ++it) {
         const auto start = Clock::now();
         RemeshPhaseStats s{.phase = "iteration", .iteration = it};
-        s.splits = timed(s.split_seconds, [&] {
+        s.splits = timed(s.split_seconds, "splits", [&] {
             const std::size_t n = split_long_edges(ctx, options);
             renumber_spatially(mesh, kinds, feature_prep);  // after the splits: their new vertices are scattered
             return n;
         });
-        s.collapses = timed(s.collapse_seconds, [&] { return collapse_short_edges(ctx, summary.collapse_attempts); });
-        s.flips = timed(s.flip_seconds, [&] { return flip_pass(ctx, kFlipThreshold, options); });
-        s.moves = timed(s.smooth_seconds, [&] { return smooth_pass(ctx) + fit_interfaces_to_samples(ctx); });
+        s.collapses = timed(s.collapse_seconds, "collapses", [&] { return collapse_short_edges(ctx, summary.collapse_attempts); });
+        s.flips = timed(s.flip_seconds, "flips", [&] { return flip_pass(ctx, kFlipThreshold, options); });
+        s.moves = timed(s.smooth_seconds, "moves", [&] { return smooth_pass(ctx) + fit_interfaces_to_samples(ctx); });
         record(std::move(s), start);
     }
     // The cycles flip and smooth, and also collapse the edges still under
@@ -822,9 +827,9 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
     for (int c = 1; c <= options.cycles; ++c) {
         const auto start = Clock::now();
         RemeshPhaseStats s{.phase = "cycle", .iteration = c};
-        s.collapses = timed(s.collapse_seconds, [&] { return collapse_short_edges(ctx, summary.collapse_attempts); });
-        s.flips = timed(s.flip_seconds, [&] { return flip_pass(ctx, kFlipThreshold, options); });
-        s.moves = timed(s.smooth_seconds, [&] { return smooth_pass(ctx) + fit_interfaces_to_samples(ctx); });
+        s.collapses = timed(s.collapse_seconds, "collapses", [&] { return collapse_short_edges(ctx, summary.collapse_attempts); });
+        s.flips = timed(s.flip_seconds, "flips", [&] { return flip_pass(ctx, kFlipThreshold, options); });
+        s.moves = timed(s.smooth_seconds, "moves", [&] { return smooth_pass(ctx) + fit_interfaces_to_samples(ctx); });
         record(std::move(s), start);
     }
     if (options.sliver_removal) {
