@@ -14,6 +14,7 @@
 #include <array>
 #include <cmath>
 #include <optional>
+#include <span>
 
 namespace mavr {
 
@@ -38,6 +39,15 @@ inline double min_sin_dihedral(const Vec3& a, const Vec3& b, const Vec3& c, cons
 }
 
 inline double min_sin_dihedral(const std::array<Vec3, 4>& p) { return min_sin_dihedral(p[0], p[1], p[2], p[3]); }
+
+/// The worst quality of the material (label > 0) tets among `tets`; 1 when
+/// there is none.
+inline double worst_material_quality(const TetMesh& mesh, std::span<const TetId> tets) {
+    double worst = 1.0;
+    for (TetId t : tets)
+        if (mesh.label(t) > 0) worst = std::min(worst, min_sin_dihedral(mesh.corners(t)));
+    return worst;
+}
 
 /// Minimum dihedral angle in degrees (for progress and sliver detection).
 inline double min_dihedral_degrees(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) {

@@ -131,9 +131,7 @@ BoundaryFlipFailure flip_boundary_edge(OpContext& ctx, VertexId a, VertexId b, T
     CavityPlan& plan = ctx.plan;
     plan.clear();
     plan.old_tets = shell;
-    double old_quality = 1.0;
-    for (TetId t : shell)
-        if (ctx.is_material(t)) old_quality = std::min(old_quality, min_sin_dihedral(mesh.corners(t)));
+    const double old_quality = worst_material_quality(mesh, shell);
     double new_quality = 1.0;
     for (int s = 0; s < 2; ++s) {
         Side side;

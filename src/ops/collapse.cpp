@@ -223,28 +223,36 @@ private:
 // stays acceptable. The worst tet before is looked for only when a new tet
 // comes out below `acceptable` (q refused iff q < min(worst, acceptable),
 // i.e. iff q < acceptable and q < worst): most collapses never need it.
+// Strictly improving (CollapseOptions::strictly_improving): every new tet
+// above the worst tet the placement changes, ball(moving) (the shell among
+// them) and, when both move, ball(staying): the mesh's sorted qualities then
+// rise (leximin), so no sequence of such operations comes back to where it
+// started. Both bounds come from the worst tet of each ball, found once.
 class QualityBound {
 public:
-    QualityBound(const OpContext& ctx, const VertexStar& sa, const VertexStar& sb)
-        : ctx_(ctx), sa_(sa), sb_(sb), acceptable_(ctx.quality.acceptable) {}
-    bool refuses(double q) { return q < acceptable_ && q < worst_before(); }
+    QualityBound(const OpContext& ctx, const VertexStar& sa, const VertexStar& sb, bool strictly_improving)
+        : ctx_(ctx), sa_(sa), sb_(sb), acceptable_(ctx.quality.acceptable), strict_(strictly_improving) {}
+    /// Whether a new material tet of quality q refuses the placement in which
+    /// `moving` vanishes (and, with `both_move`, the other vertex moves).
+    bool refuses(double q, const VertexStar& moving, bool both_move) {
+        if (!strict_) return q < acceptable_ && q < std::min(worst(sa_, worst_a_), worst(sb_, worst_b_));
+        const bool a_moves = &moving == &sa_;
+        double changed = a_moves ? worst(sa_, worst_a_) : worst(sb_, worst_b_);
+        if (both_move) changed = std::min(changed, a_moves ? worst(sb_, worst_b_) : worst(sa_, worst_a_));
+        return q <= changed;
+    }
 
 private:
-    double worst_before() {
-        if (!known_) {
-            for (const VertexStar* s : {&sa_, &sb_})  // (the shell is in both balls: harmless)
-                for (TetId t : s->ball)
-                    if (ctx_.is_material(t)) worst_ = std::min(worst_, min_sin_dihedral(ctx_.mesh.corners(t)));
-            known_ = true;
-        }
-        return worst_;
+    double worst(const VertexStar& s, std::optional<double>& cached) const {
+        if (!cached) cached = worst_material_quality(ctx_.mesh, s.ball);
+        return *cached;
     }
     const OpContext& ctx_;
     const VertexStar& sa_;
     const VertexStar& sb_;
     double acceptable_;
-    double worst_ = 1.0;
-    bool known_ = false;
+    bool strict_;
+    std::optional<double> worst_a_, worst_b_;
 };
 
 // One placement of a collapse: `moving` disappears into `staying`, which ends
@@ -295,23 +303,11 @@ CollapseFailure check_placement(OpContext& ctx, const VertexStar& moving, const 
     // shell move too. Dummy tets only need the combinatorics.
     auto in_shell = [&](TetId t) { return std::binary_search(shell.begin(), shell.end(), t); };
     auto pos = [&](VertexId v) { return v == a || v == b ? p : mesh.position(v); };
-    // Strictly improving: the changed tets are ball(moving) (the shell among
-    // them) and, when both move, ball(staying). Each new tet above their worst
-    // means the mesh's sorted qualities rise (leximin), so no sequence of such
-    // operations comes back to where it started.
-    double worst_changed = 1.0;
-    if (options.strictly_improving) {
-        for (TetId t : moving.ball)
-            if (ctx.is_material(t)) worst_changed = std::min(worst_changed, min_sin_dihedral(mesh.corners(t)));
-        if (both_move)
-            for (TetId t : staying.ball)
-                if (ctx.is_material(t)) worst_changed = std::min(worst_changed, min_sin_dihedral(mesh.corners(t)));
-    }
-    auto refused_quality = [&](double q) { return options.strictly_improving ? q <= worst_changed : quality.refuses(q); };
     auto check_tet = [&](const std::array<VertexId, 4>& v, Label label) {
         const Vec3 q0 = pos(v[0]), q1 = pos(v[1]), q2 = pos(v[2]), q3 = pos(v[3]);
         if (orient3d(q0, q1, q2, q3) <= 0) return CollapseFailure::InvertedTet;
-        if (label > 0 && refused_quality(min_sin_dihedral(q0, q1, q2, q3))) return CollapseFailure::QualityLoss;
+        if (label > 0 && quality.refuses(min_sin_dihedral(q0, q1, q2, q3), moving, both_move))
+            return CollapseFailure::QualityLoss;
         return CollapseFailure::None;
     };
     for (TetId t : moving.ball) {
@@ -452,7 +448,7 @@ CollapseFailure collapse_edge(OpContext& ctx, VertexId a, VertexId b, const Coll
         placements[count++] = {&sa, &sb, false, mesh.position(b)};
         placements[count++] = {&sb, &sa, false, mesh.position(a)};
     }
-    QualityBound quality(ctx, sa, sb);
+    QualityBound quality(ctx, sa, sb, options.strictly_improving);
     CollapseFailure first_failure = CollapseFailure::None;
     for (int k = 0; k < count; ++k) {
         const auto& [moving, staying, both_move, p] = placements[k];

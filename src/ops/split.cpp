@@ -124,12 +124,7 @@ SplitFailure split_edge(OpContext& ctx, VertexId a, VertexId b, TetId start, con
     std::optional<double> floor;  // found when a far position is first tried (the shell's tets are as they were)
     auto good_enough = [&](const Vec3& p) {
         if ((p - m).norm() <= far) return true;
-        if (!floor) {
-            double worst_before = 1.0;
-            for (TetId t : shell)
-                if (ctx.is_material(t)) worst_before = std::min(worst_before, min_sin_dihedral(mesh.corners(t)));
-            floor = std::min(kProjectionFloor, 0.5 * worst_before);
-        }
+        if (!floor) floor = std::min(kProjectionFloor, 0.5 * worst_material_quality(mesh, shell));
         return planned_quality() >= *floor;
     };
     // The projected position, else the first of the points 1/2 and 1/4 of the

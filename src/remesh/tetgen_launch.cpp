@@ -147,7 +147,6 @@ std::variant<Result, Failure> run_child(const std::string& switches, tetgenio& i
     return std::move(*mesh);
 }
 
-
 }  // namespace
 
 std::variant<Result, Failure> run(const std::string& switches, tetgenio& in) {

@@ -247,6 +247,13 @@ TEST(Split, FarProjectionMakesPartOfTheWay) {
     EXPECT_NEAR(x.z(), 2.0, 1e-6);
 }
 
+/// The worst minimum dihedral sine of the material tets around v.
+static double ball_worst(const TetMesh& mesh, VertexId v) {
+    std::vector<TetId> ball;
+    mesh.vertex_ball(v, ball);
+    return worst_material_quality(mesh, ball);
+}
+
 TEST(Split, ProjectionThatFlattensATetStopsWhereTheQualityHolds) {
     // The MLS plane x = 2 + 0.97: the projected vertex would keep every tet
     // positive, but squash label 2's tets against x = 3. The vertex stops
@@ -254,20 +261,12 @@ TEST(Split, ProjectionThatFlattensATetStopsWhereTheQualityHolds) {
     // tets are well above twice that).
     const MeshData grid = cube_grid(4, [](int i, int, int) { return i < 2 ? 1 : 2; });
     const Vec3 p(2, 1, 2), q(2, 2, 2);
-    auto worst_around = [](const TetMesh& mesh, VertexId v) {
-        std::vector<TetId> ball;
-        mesh.vertex_ball(v, ball);
-        double worst = 1.0;
-        for (TetId t : ball)
-            if (mesh.label(t) > 0) worst = std::min(worst, min_sin_dihedral(mesh.corners(t)));
-        return worst;
-    };
     Fixture plain(grid);
     VertexId m;
     const VertexId pa = vertex_at(plain.mesh, p), pb = vertex_at(plain.mesh, q);
     ASSERT_EQ(ops::split_edge(plain.ctx, pa, pb, plain.mesh.find_edge(pa, pb), {.project = false}, &m),
               ops::SplitFailure::None);
-    const double midpoint = worst_around(plain.mesh, m);
+    const double midpoint = ball_worst(plain.mesh, m);
 
     Fixture f(grid);
     constexpr double offset = 0.97;
@@ -279,8 +278,8 @@ TEST(Split, ProjectionThatFlattensATetStopsWhereTheQualityHolds) {
     const Vec3 x = f.mesh.position(m);
     EXPECT_LT(x.x(), 2.0 + offset - 1e-9);  // not all the way
     EXPECT_GT(x.x(), 2.0 + 1e-9);           // but part of it
-    EXPECT_GE(worst_around(f.mesh, m), std::sin(5.0 * 3.14159265358979323846 / 180.0) - 1e-12);
-    EXPECT_LT(worst_around(f.mesh, m), midpoint);  // (it does go off the midpoint)
+    EXPECT_GE(ball_worst(f.mesh, m), std::sin(5.0 * 3.14159265358979323846 / 180.0) - 1e-12);
+    EXPECT_LT(ball_worst(f.mesh, m), midpoint);  // (it does go off the midpoint)
 }
 
 namespace {
@@ -1126,16 +1125,6 @@ TEST(Smooth, VolumeMoveDependsOnTheFieldsVariationNotItsLevel) {
         f.expect_valid_and_same_topology();
     }
     EXPECT_LT((moved[0] - moved[1]).norm(), 1e-12);
-}
-
-/// The worst minimum dihedral sine of the material tets around v.
-static double ball_worst(const TetMesh& mesh, VertexId v) {
-    std::vector<TetId> ball;
-    mesh.vertex_ball(v, ball);
-    double worst = 1.0;
-    for (TetId t : ball)
-        if (mesh.label(t) > 0) worst = std::min(worst, min_sin_dihedral(mesh.corners(t)));
-    return worst;
 }
 
 TEST(Smooth, OptimizeRaisesTheWorstTetOfTheBallAndKeepsSurfacesOnTheirPlane) {
