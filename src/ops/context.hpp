@@ -51,11 +51,11 @@ struct QualityBounds {
 /// 2x 1.30e-3 / 3.0e-3 -> 8.3e-4 / 2.0e-3 (1.09e-3 / 2.18e-3), the argmax
 /// image at 2 voxels 2.09e-2 -> 1.95e-2 (2.06e-2); cost: cgal_elephant 2x's
 /// minimum dihedral 27.0 -> 22.4 degrees, hand 2x's edges in [4/5, 4/3] l
-/// 90.5 -> 89.9%. The driver turns both off in a session step (--reference):
-/// its mesh is a previous output, whose shape is not the detail to keep (the
-/// original's model gives that back); with them hand's 4, 2, 1 session ended
-/// at 6.2e-3, without at 5.9e-3 (meshcheck's floor 5.9e-3), t16's at 1.12e-2
-/// / 1.08e-2.
+/// 90.5 -> 89.9%. The driver turns `collapse` and `move` off in a session
+/// step (--reference): its mesh is a previous output, whose shape is not the
+/// detail to keep (the original's model gives that back); with them hand's
+/// 4, 2, 1 session ended at 6.2e-3, without at 5.9e-3 (meshcheck's floor
+/// 5.9e-3), t16's at 1.12e-2 / 1.08e-2.
 struct DeviationBounds {
     /// A collapse: the vanishing vertex (both, for a midpoint) against the
     /// facets around the surviving one; none: no bound. Alone (no move
@@ -65,7 +65,14 @@ struct DeviationBounds {
     /// A collapse against the input's interfaces (keeps_input_near): the
     /// MLS samples of the input within this of the interface around the
     /// collapse stay within it; none: no such test. Not on voxel staircases
-    /// (their samples are the steps) nor in session steps (as `collapse`).
+    /// (their samples are the steps). Kept in session steps, unlike
+    /// `collapse`: the samples are the original's, and only those the
+    /// previous output's interface already passes near are held, so a
+    /// coarse step's chords are free to go while a detail a finer step got
+    /// back is not cut again (sessions 4, 2, 1, last step's interface
+    /// distance: cleaver_spheres 2.95e-2 -> 2.19e-2, hand 6.06e-3 -> 5.93e-3,
+    /// t16 1.07e-2 -> 1.14e-2, cgal_sphere unchanged; the direct runs 1.78e-2,
+    /// 6.23e-3, 1.14e-2).
     /// The 31 runs of the main benchmark, each twice (targets x1, x1.003),
     /// against `collapse` alone: runs within the bound L/2/diag 22 /
     /// 23 -> 24 / 24, the interface distances' geometric mean -4.3 / -3.4%

@@ -763,10 +763,8 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
                        .sample_scratch = {},
                        .patch_scratch = {}};
     // (DeviationBounds says why: voxel staircases, session steps)
-    if (mls.projection() == Projection::Pss || options.reference) {
-        ctx.deviation.move = std::nullopt;
-        ctx.deviation.collapse_input = std::nullopt;
-    }
+    if (mls.projection() == Projection::Pss) ctx.deviation.collapse_input = std::nullopt;
+    if (mls.projection() == Projection::Pss || options.reference) ctx.deviation.move = std::nullopt;
     if (options.reference) {
         ctx.deviation.collapse = std::nullopt;
         // No deviation bound then holds the interfaces near the previous

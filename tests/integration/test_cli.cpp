@@ -390,8 +390,10 @@ TEST(SizingCli, SessionKeepsTheOriginalsTopologyAtEveryStep) {
         // The tip of the 1-2-3 curve at (14, 14, 14), which the coarse first
         // step cuts, is back at the last (4.6e-2 of the diagonal when no
         // split or smoothing went back onto the input curve's sharp turns,
-        // 2.6e-2 with them; the direct run at 1: 1.8e-2).
-        if (k == 3) EXPECT_LT(verdict["hausdorff_rel_max"].get<double>(), 3.5e-2);
+        // 2.6e-2 with them), and the details the steps got back are not cut
+        // again by their collapses (DeviationBounds::collapse_input kept in
+        // session steps: 2.95e-2 -> 2.19e-2; the direct run at 1: 1.78e-2).
+        if (k == 3) EXPECT_LT(verdict["hausdorff_rel_max"].get<double>(), 2.6e-2);
     }
     // one more step by hand from the last output, with the original as reference
     const fs::path again = dir / "again.mesh";
