@@ -10,5 +10,5 @@ target_compile_options(mavr-tetgen PRIVATE -Wall -Wextra -Wpedantic)
 set_target_properties(mavr-tetgen PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 target_compile_definitions(mavr_lib PRIVATE MAVR_TETGEN_WORKER="$<TARGET_FILE:mavr-tetgen>")
 add_dependencies(mavr_lib mavr-tetgen)
-# the feature complex and the remeshing driver
-target_sources(mavr_lib PRIVATE feature_complex.cpp interface_fit.cpp low_quality.cpp remesher.cpp sliver_removal.cpp)
+# the feature complex, the models (curves, MLS; a session's reference) and the remeshing driver
+target_sources(mavr_lib PRIVATE feature_complex.cpp interface_fit.cpp low_quality.cpp models.cpp remesher.cpp sliver_removal.cpp)
