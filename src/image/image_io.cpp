@@ -435,6 +435,18 @@ std::optional<std::int64_t> parse_int(std::string_view s) {
     return v;
 }
 
+std::variant<std::array<std::int64_t, 3>, std::string> parse_three_sizes(std::string_view value, std::string_view field) {
+    const auto words = split_words(value);
+    if (words.size() != 3) return fmt::format("{} needs 3 values, found {}", field, words.size());
+    std::array<std::int64_t, 3> dims{};
+    for (int a = 0; a < 3; ++a) {
+        const auto v = parse_int(words[a]);
+        if (!v || *v < 1) return fmt::format("{}: {} is not a positive integer", field, excerpt(words[a]));
+        dims[a] = *v;
+    }
+    return dims;
+}
+
 std::optional<double> parse_double(std::string_view s) {
     s = trim(s);
     if (!s.empty() && s.front() == '+') s.remove_prefix(1);

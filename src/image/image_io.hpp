@@ -16,6 +16,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <variant>
 #include <vector>
 
 namespace mavr::image_io {
@@ -117,6 +118,9 @@ std::string to_lower(std::string_view s);
 std::vector<std::string_view> split_words(std::string_view s);  ///< on whitespace
 std::optional<std::int64_t> parse_int(std::string_view s);
 std::optional<double> parse_double(std::string_view s);
+/// The three positive integers of a header's dimensions field (`value`), or
+/// what is wrong with it, naming the field as `field` ("DimSize", "'sizes'").
+std::variant<std::array<std::int64_t, 3>, std::string> parse_three_sizes(std::string_view value, std::string_view field);
 /// Printable excerpt of a possibly binary string for error messages.
 std::string excerpt(std::string_view s);
 

@@ -114,15 +114,9 @@ std::array<std::int64_t, 3> parse_dims(const EntryReader& r) {
     const Entry& nd = r.require("ndims", "NDims");
     if (parse_int(nd.value) != 3) r.fail(nd, fmt::format("NDims {} is not supported (only 3)", excerpt(nd.value)));
     const Entry& e = r.require("dimsize", "DimSize");
-    const auto words = split_words(e.value);
-    if (words.size() != 3) r.fail(e, fmt::format("DimSize needs 3 values, found {}", words.size()));
-    std::array<std::int64_t, 3> dims{};
-    for (int a = 0; a < 3; ++a) {
-        const auto v = parse_int(words[a]);
-        if (!v || *v < 1) r.fail(e, fmt::format("DimSize: {} is not a positive integer", excerpt(words[a])));
-        dims[a] = *v;
-    }
-    return dims;
+    auto dims = parse_three_sizes(e.value, "DimSize");
+    if (const auto* problem = std::get_if<std::string>(&dims)) r.fail(e, *problem);
+    return std::get<std::array<std::int64_t, 3>>(dims);
 }
 
 void parse_placement(const EntryReader& r, RawImage& raw) {

@@ -212,15 +212,9 @@ std::array<std::int64_t, 3> parse_sizes(const FieldReader& r) {
     if (parse_int(dim.value) != 3)
         r.fail(dim, fmt::format("dimension {} is not supported (only 3D scalar images)", excerpt(dim.value)));
     const Field& f = r.require("sizes");
-    const auto words = split_words(f.value);
-    if (words.size() != 3) r.fail(f, fmt::format("'sizes' needs 3 values, found {}", words.size()));
-    std::array<std::int64_t, 3> dims{};
-    for (int a = 0; a < 3; ++a) {
-        const auto v = parse_int(words[a]);
-        if (!v || *v < 1) r.fail(f, fmt::format("'sizes': {} is not a positive integer", excerpt(words[a])));
-        dims[a] = *v;
-    }
-    return dims;
+    auto dims = parse_three_sizes(f.value, "'sizes'");
+    if (const auto* problem = std::get_if<std::string>(&dims)) r.fail(f, *problem);
+    return std::get<std::array<std::int64_t, 3>>(dims);
 }
 
 bool parse_endian(const FieldReader& r, SampleType type, Encoding encoding) {

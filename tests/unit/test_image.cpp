@@ -822,7 +822,12 @@ TEST(NrrdReader, MalformedFilesThrowErrorsNamingTheFile) {
                                                         "encoding: raw\n\n"),
                                                data)),
                       "dimension '4'");
-    expect_read_error(write("sizes.nrrd", make_nrrd({3, 0, 5}, "uchar", "raw", "", data)), "positive integer");
+    expect_read_error(write("sizes.nrrd", make_nrrd({3, 0, 5}, "uchar", "raw", "", data)),
+                      "'sizes': '0' is not a positive integer");
+    expect_read_error(write("sizes2.nrrd", concat(to_bytes("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 3 4\n"
+                                                           "encoding: raw\n\n"),
+                                                  data)),
+                      "header line 4: 'sizes' needs 3 values, found 2");
     expect_read_error(write("noendian.nrrd", make_nrrd(d, "short", "raw", "", data)), "endian");
     expect_read_error(write("dirs.nrrd", make_nrrd(d, "uchar", "raw", "space directions: (1,0,0) (0,1,0)\n", data)),
                       "needs 3 vectors");
@@ -896,7 +901,12 @@ TEST(MetaImageReader, MalformedFilesThrowErrorsNamingTheFile) {
                       "NDims '2'");
     expect_read_error(write("nodata.mha", to_bytes("NDims = 3\nDimSize = 3 4 5\nElementType = MET_UCHAR\n")),
                       "ElementDataFile");
-    expect_read_error(write("dims.mha", make_mha({3, -4, 5}, "MET_UCHAR", "", data)), "positive integer");
+    expect_read_error(write("dims.mha", make_mha({3, -4, 5}, "MET_UCHAR", "", data)),
+                      "DimSize: '-4' is not a positive integer");
+    expect_read_error(write("dims2.mha", concat(to_bytes("NDims = 3\nDimSize = 3 4\nElementType = MET_UCHAR\n"
+                                                         "ElementDataFile = LOCAL\n"),
+                                                data)),
+                      "header line 2: DimSize needs 3 values, found 2");
     expect_read_error(write("trunc.mha", make_mha(d, "MET_UCHAR", "", Bytes(data.begin(), data.end() - 1))),
                       "data ends at byte");
     const auto z = deflate_bytes(data, false);
