@@ -127,7 +127,23 @@ std::string excerpt(std::string_view s);
 /// A text line of a header, with its 1-based line number.
 struct HeaderLine {
     int number = 0;
-    std::string_view text;  ///< without the line terminator
+    std::string_view text;  ///< without the line terminator ("\n" or "\r\n")
+    std::size_t next = 0;   ///< the offset of the byte after the terminator
 };
+
+/// Calls f(line) (a HeaderLine) for the lines of `text` in order, until f
+/// returns false or the text ends.
+template <class F> void for_each_header_line(std::string_view text, F&& f) {
+    std::size_t pos = 0;
+    for (int number = 1; pos < text.size(); ++number) {
+        auto end = text.find('\n', pos);
+        const bool last = end == std::string_view::npos;
+        if (last) end = text.size();
+        std::string_view line = text.substr(pos, end - pos);
+        if (line.ends_with('\r')) line.remove_suffix(1);
+        pos = last ? end : end + 1;
+        if (!f(HeaderLine{number, line, pos})) return;
+    }
+}
 
 }  // namespace mavr::image_io

@@ -28,30 +28,27 @@ struct Header {
 Header parse_header(std::span<const std::uint8_t> file, const std::string& what) {
     const std::string_view text(reinterpret_cast<const char*>(file.data()), file.size());
     Header header;
-    std::size_t pos = 0;
-    for (int number = 1; pos < text.size(); ++number) {
-        auto end = text.find('\n', pos);
-        const bool last = end == std::string_view::npos;
-        if (last) end = text.size();
-        const std::string_view line = trim(text.substr(pos, end - pos));
-        pos = last ? end : end + 1;
-        if (line.empty() || line.front() == '#') continue;
+    bool complete = false;
+    for_each_header_line(text, [&](const HeaderLine& l) {
+        const std::string_view line = trim(l.text);
+        if (line.empty() || line.front() == '#') return true;
         const auto eq = line.find('=');
         if (eq == std::string_view::npos || eq == 0)
-            throw Error(fmt::format("{}: header line {}: expected 'Key = Value', found {}", what, number,
+            throw Error(fmt::format("{}: header line {}: expected 'Key = Value', found {}", what, l.number,
                                     excerpt(line)));
         const std::string key = to_lower(trim(line.substr(0, eq)));
         if (header.entries.empty() && key != "objecttype" && key != "ndims")
             throw Error(fmt::format("{}: header line {}: not a MetaImage header: expected ObjectType or NDims, "
                                     "found {}",
-                                    what, number, excerpt(line.substr(0, eq))));
-        header.entries[key] = {std::string(trim(line.substr(eq + 1))), number};
-        if (key == "elementdatafile") {
-            header.data_offset = pos;
-            return header;
-        }
-    }
-    throw Error(fmt::format("{}: header has no ElementDataFile line", what));
+                                    what, l.number, excerpt(line.substr(0, eq))));
+        header.entries[key] = {std::string(trim(line.substr(eq + 1))), l.number};
+        if (key != "elementdatafile") return true;
+        header.data_offset = l.next;
+        complete = true;
+        return false;
+    });
+    if (!complete) throw Error(fmt::format("{}: header has no ElementDataFile line", what));
+    return header;
 }
 
 class EntryReader {

@@ -31,31 +31,29 @@ struct Header {
 Header parse_header(std::span<const std::uint8_t> file, const std::string& what) {
     const std::string_view text(reinterpret_cast<const char*>(file.data()), file.size());
     Header header;
-    std::size_t pos = 0;
-    for (int number = 1; pos < text.size(); ++number) {
-        auto end = text.find('\n', pos);
-        const bool last = end == std::string_view::npos;
-        if (last) end = text.size();
-        std::string_view line = text.substr(pos, end - pos);
-        if (line.ends_with('\r')) line.remove_suffix(1);
-        pos = last ? end : end + 1;
-        if (number == 1) {
+    header.data_offset = text.size();  // (a header without its blank line: no data)
+    for_each_header_line(text, [&](const HeaderLine& l) {
+        const std::string_view line = l.text;
+        if (l.number == 1) {
             const bool ok = line.size() == 8 && line.starts_with("NRRD000") && line[7] >= '1' && line[7] <= '5';
             if (!ok)
                 throw Error(fmt::format("{}: header line 1: not a NRRD file: expected magic 'NRRD000X', found {}",
                                         what, excerpt(line.substr(0, 16))));
-            continue;
+            return true;
         }
-        if (line.empty()) break;  // the blank line that ends the header
-        if (line.front() == '#') continue;
+        if (line.empty()) {  // the blank line that ends the header
+            header.data_offset = l.next;
+            return false;
+        }
+        if (line.front() == '#') return true;
         const auto colon = line.find(':');
         if (colon == std::string_view::npos || colon == 0)
-            throw Error(fmt::format("{}: header line {}: expected '<field>: <value>', found {}", what, number,
+            throw Error(fmt::format("{}: header line {}: expected '<field>: <value>', found {}", what, l.number,
                                     excerpt(line)));
-        if (colon + 1 < line.size() && line[colon + 1] == '=') continue;  // key/value pair
-        header.fields[to_lower(trim(line.substr(0, colon)))] = {std::string(trim(line.substr(colon + 1))), number};
-    }
-    header.data_offset = pos;
+        if (colon + 1 < line.size() && line[colon + 1] == '=') return true;  // key/value pair
+        header.fields[to_lower(trim(line.substr(0, colon)))] = {std::string(trim(line.substr(colon + 1))), l.number};
+        return true;
+    });
     return header;
 }
 
