@@ -136,6 +136,9 @@ struct EmbeddedPolylines {
 /// avoided by the paths and stay tagged when split. `turn_angle`: degrees.
 EmbeddedPolylines embed_polylines(TetMesh& mesh, const FeatureSet& set, double turn_angle, EdgeTags& tags);
 
+/// Per polyline id (tag) of a --feature-curves polyline: the user's points.
+using CurveGeometry = std::map<std::int32_t, std::vector<Vec3>>;
+
 struct Prepared {
     EdgeTags tags;
     std::vector<VertexId> corners;  ///< vertices that must be corners (user corners, frozen vertices)
@@ -143,7 +146,7 @@ struct Prepared {
     /// Per polyline id (tag) of a --feature-curves polyline: the user's
     /// points, the remesher's model of that curve (the chain of mesh edges is
     /// only near it where the points were free).
-    std::map<std::int32_t, std::vector<Vec3>> curve_geometry;
+    CurveGeometry curve_geometry;
     std::string summary;
     bool creases_kept = false;  ///< detected creases were kept (--features auto may keep none)
 };

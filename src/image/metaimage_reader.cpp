@@ -28,7 +28,6 @@ struct Header {
 Header parse_header(std::span<const std::uint8_t> file, const std::string& what) {
     const std::string_view text(reinterpret_cast<const char*>(file.data()), file.size());
     Header header;
-    bool complete = false;
     for_each_header_line(text, [&](const HeaderLine& l) {
         const std::string_view line = trim(l.text);
         if (line.empty() || line.front() == '#') return true;
@@ -43,11 +42,10 @@ Header parse_header(std::span<const std::uint8_t> file, const std::string& what)
                                     what, l.number, excerpt(line.substr(0, eq))));
         header.entries[key] = {std::string(trim(line.substr(eq + 1))), l.number};
         if (key != "elementdatafile") return true;
-        header.data_offset = l.next;
-        complete = true;
+        header.data_offset = l.next;  // (after a line: never 0)
         return false;
     });
-    if (!complete) throw Error(fmt::format("{}: header has no ElementDataFile line", what));
+    if (header.data_offset == 0) throw Error(fmt::format("{}: header has no ElementDataFile line", what));
     return header;
 }
 

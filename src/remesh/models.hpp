@@ -14,18 +14,13 @@
 #include <mavr/remesh.hpp>
 #include <mavr/sizing.hpp>
 
-#include <cstdint>
-#include <map>
 #include <vector>
 
 namespace mavr {
 
-class TetMesh;
-class EdgeTags;
-
 /// The points of the user polylines (--feature-curves, issue 5) whose model
-/// is their own points, by polyline id.
-using CurveGeometry = std::map<std::int32_t, std::vector<Vec3>>;
+/// is their own points, by polyline id (features::Prepared::curve_geometry).
+using features::CurveGeometry;
 
 /// The mesh's 1-junction edges (and tagged user polylines) as curves, the
 /// user polylines of `geometry` by their own points.
