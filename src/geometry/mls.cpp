@@ -123,7 +123,7 @@ MlsModel MlsModel::build(const std::vector<Vec3>& points, const std::vector<Boun
     for (auto& s : sampled) {
         impl.samples += s.positions.size();
         impl.interfaces.push_back(make_model(std::move(s), pss ? options.pss_support : options.hpss_support));
-        if (!pss) mark_near_creases(impl.interfaces.back(), options.creases);
+        mark_near_creases(impl.interfaces.back(), pss ? options.pss_creases : options.creases);
     }
     std::vector<std::vector<BoundaryFacet>> by_interface(impl.interfaces.size());
     for (const BoundaryFacet& f : facets)

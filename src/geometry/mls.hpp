@@ -69,6 +69,17 @@ struct MlsOptions {
     /// (octopus-low 1x: 1.4e-2 from the input with the blend, 1.9-2.7e-2
     /// facing everywhere).
     std::span<const std::array<Vec3, 2>> creases = {};
+    /// PSS: the curves held sharp (the user's polylines, a session's
+    /// reference creases), whose nearby samples `facing` may leave out as
+    /// HPSS's near `creases`. PSS's own `creases` are not: at a voxel
+    /// staircase's 1-junction the steps' normals are the axes, and leaving
+    /// the steps of one axis out would move the fitted plane by half a voxel.
+    /// A direct run needs none (its outer boundary's crease regions are
+    /// interfaces of their own, the imaginary sub-labels); a session step
+    /// without an imaginary layer has one outer interface, whose PSS fit
+    /// otherwise blends two faces of a box at their edge (quadDomainCube:
+    /// box edges rounded by up to 0.057, a tenth of a voxel).
+    std::span<const std::array<Vec3, 2>> pss_creases = {};
     static constexpr double kCreaseReach = 2.0;
 };
 
@@ -103,9 +114,8 @@ public:
     ///
     /// `facing`, when not zero, is the normal of the remeshed interface at p
     /// (oriented from the lower label to the higher one): then the samples
-    /// near a crease (MlsOptions::creases) whose normal departs from it by
-    /// more than kFacingAngleDegrees are left out of the fit (HPSS; PSS fits
-    /// a staircase, whose normals are the axes, and ignores it), so that a
+    /// near a crease (MlsOptions::creases, PSS: pss_creases) whose normal departs from it by
+    /// more than kFacingAngleDegrees are left out of the fit, so that a
     /// point beside a crease goes onto its own side's surface instead of a
     /// blend of both sides, which bulges out of a convex crease (the
     /// self-intersecting ring's box ends: at 0.5x 1.3e-2 from the input with

@@ -395,6 +395,14 @@ RunFeatures prepare_run_features(TetMesh& mesh, const MeshData& data, const Reme
     return f;
 }
 
+/// The segments of the polylines of a feature set.
+std::vector<std::array<Vec3, 2>> polyline_segments(const FeatureSet& set) {
+    std::vector<std::array<Vec3, 2>> segments;
+    for (const FeaturePolyline& line : set.polylines)
+        for (std::size_t k = 0; k + 1 < line.points.size(); ++k) segments.push_back({line.points[k], line.points[k + 1]});
+    return segments;
+}
+
 /// l_0 for --size-rel (Table 3); a mesh without interfaces has none.
 double relative_size_base(const TetMesh& mesh) {
     const double l0 = mean_interface_edge_length(mesh);
@@ -557,7 +565,8 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
                        : feature_curves(mesh, &feature_prep.tags, feature_prep.curve_geometry);
     const MlsModel mls = [&] {
         const std::vector<std::array<Vec3, 2>> creases = curves.all_segments();
-        const MlsOptions mls_options{.projection = options.projection, .creases = creases};
+        const std::vector<std::array<Vec3, 2>> sharp = polyline_segments(run_features.applied.curves);
+        const MlsOptions mls_options{.projection = options.projection, .creases = creases, .pss_creases = sharp};
         if (reference_mesh) return reference_mls(*reference_mesh, mesh, mls_options);
         std::vector<Vec3> points(mesh.vertex_capacity());
         for (std::size_t v = 0; v < points.size(); ++v) points[v] = mesh.position(VertexId(v));

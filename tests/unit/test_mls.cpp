@@ -362,9 +362,9 @@ TEST(Mls, PssSmoothsTheVoxelStaircase) {
 // samples near the crease are fitted: the point goes onto its plane. Away
 // from the creases, or without creases given to the model, facing changes
 // nothing.
-TEST(Mls, FacingKeepsACreaseSharp) {
-    const Surface s = voxel_cube(8);
-    std::vector<std::array<Vec3, 2>> edges;  // the cube's 12 edges
+/// The 12 edges of the cube [-1, 1]^3.
+std::vector<std::array<Vec3, 2>> cube_edges() {
+    std::vector<std::array<Vec3, 2>> edges;
     for (int axis = 0; axis < 3; ++axis)
         for (double u : {-1.0, 1.0})
             for (double w : {-1.0, 1.0}) {
@@ -374,6 +374,12 @@ TEST(Mls, FacingKeepsACreaseSharp) {
                 p[(axis + 2) % 3] = q[(axis + 2) % 3] = w;
                 edges.push_back({p, q});
             }
+    return edges;
+}
+
+TEST(Mls, FacingKeepsACreaseSharp) {
+    const Surface s = voxel_cube(8);
+    const std::vector<std::array<Vec3, 2>> edges = cube_edges();
     const MlsModel m = MlsModel::build(s.points, s.facets, {.projection = Projection::Hpss, .creases = edges});
     const MlsModel blind = MlsModel::build(s.points, s.facets, {.projection = Projection::Hpss});
     const double h = m.support({0, 1});
@@ -391,6 +397,30 @@ TEST(Mls, FacingKeepsACreaseSharp) {
     const Vec3 centre(1.0 + 0.1 * h, 0.0, 0.3);  // farther than kCreaseReach supports from every edge
     EXPECT_EQ(m.project(centre, {0, 1}, inward), m.project(centre, {0, 1}));
     EXPECT_GT(bulge, 0.02 * h) << "the blend bulges (else this test shows nothing)";
+}
+
+// PSS fits planes to its samples: beside a box's edge it blends the two
+// faces and rounds the edge. Near a curve held sharp (pss_creases) facing the
+// point's side fits that face alone: the point goes onto its plane. The
+// 1-junctions (`creases`) do not filter PSS: a staircase's steps there have
+// the axes as normals, and are all needed.
+TEST(Mls, PssFacingKeepsTheCurvesHeldSharp) {
+    const Surface s = voxel_cube(8);
+    const std::vector<std::array<Vec3, 2>> edges = cube_edges();
+    const MlsModel sharp = MlsModel::build(s.points, s.facets, {.projection = Projection::Pss, .pss_creases = edges});
+    const MlsModel junctions = MlsModel::build(s.points, s.facets, {.projection = Projection::Pss, .creases = edges});
+    const double h = sharp.support({0, 1});
+    const Vec3 inward(-1, 0, 0);
+    double rounding = 0.0;
+    for (double from_crease : {0.1, 0.3, 0.6}) {
+        const Vec3 p(1.0 + 0.1 * h, 1.0 - from_crease * h, 0.3);
+        const Vec3 blended = sharp.project(p, {0, 1}).value();
+        const Vec3 sided = sharp.project(p, {0, 1}, inward).value();
+        rounding = std::max(rounding, 1.0 - blended.x());
+        EXPECT_NEAR(sided.x(), 1.0, 1e-6 * h) << from_crease;
+        EXPECT_EQ(junctions.project(p, {0, 1}, inward), blended) << "1-junctions do not filter PSS";
+    }
+    EXPECT_GT(rounding, 0.02 * h) << "the blend rounds the edge (else this test shows nothing)";
 }
 
 TEST(Mls, NothingNearbyGivesNullopt) {
