@@ -9,9 +9,19 @@ graded to uniform (l_B) tets is about the mean of (l_B / l)^3 over the materials
 edge of a material tet stays inside its material, so where l exceeds about twice the distance d
 to the nearest interface the mesh cannot follow it. The "capped" ratio takes l = max(l_B, min(l,
 2 d)); a benchmark input whose l_V is large against its largest distance gets little from the
-field whatever the remesher does.
+field whatever the remesher does. The "graded" ratio is the field mavr builds by default, whose
+size grows by at most G - 1 (G = 2: 1) per unit of distance (the gradation, MMG's hgrad): a field
+the edges can follow, which a steeper one is not near the interfaces (an edge leaving the
+interface along the gradient, of length l, has its midpoint's target l_B + s l / 2 at slope s).
 
-  /usr/bin/python3 bench/graded_feasibility.py IN.mesh L_B [--volume-rel 8]
+With `--outputs UNIFORM GRADED` (the uniform and graded outputs at L_B) it also counts what the
+interfaces alone cost: every interface facet is the face of a tet on each of its sides (the
+outer boundary's, on one), so the "sided facets" are a floor no mesh at l_B gets under, and a
+third of the uniform tets allows only so many tets per sided facet. The graded outputs of the
+benchmark's inputs spend 1.6 to 2.8 (session 20).
+
+  /usr/bin/python3 bench/graded_feasibility.py IN.mesh L_B [--volume-rel 8] [--gradation G]
+                   [--outputs UNIFORM.mesh GRADED.mesh]
 
 IN is an ASCII Medit mesh (a label image: its naive mesh from `mavr convert`). Prints one JSON
 line. Needs numpy and scipy (Debian's python3-numpy, python3-scipy).
@@ -45,6 +55,25 @@ def interface_facets(tets, labels):
     return key[np.r_[outer, differ]]
 
 
+def sided_facets(path):
+    """(material tets, sided interface facets) of an output: facets between two materials count
+    twice (a tet on each side), facets of one material tet once (the outer boundary)."""
+    _, rows = read_medit(path)
+    rows = np.array(rows, np.int64)
+    rows = rows[rows[:, 4] > 0] if (rows[:, 4] > 0).any() else rows
+    tets, labels = rows[:, :4], rows[:, 4]
+    faces = np.sort(np.concatenate([tets[:, [1, 2, 3]], tets[:, [0, 2, 3]], tets[:, [0, 1, 3]], tets[:, [0, 1, 2]]]),
+                    axis=1)
+    owner = np.tile(labels, 4)
+    _, inverse, counts = np.unique(faces, axis=0, return_inverse=True, return_counts=True)
+    inverse = inverse.ravel()
+    lo = np.full(len(counts), np.iinfo(np.int64).max)
+    hi = np.full(len(counts), np.iinfo(np.int64).min)
+    np.minimum.at(lo, inverse, owner)
+    np.maximum.at(hi, inverse, owner)
+    return len(tets), int((counts == 1).sum() + 2 * ((counts == 2) & (lo != hi)).sum())
+
+
 def surface_samples(points, facets, n, rng):
     a, b, c = points[facets[:, 0]], points[facets[:, 1]], points[facets[:, 2]]
     area = 0.5 * np.linalg.norm(np.cross(b - a, c - a), axis=1)
@@ -61,6 +90,10 @@ def main():
     ap.add_argument("size_boundary", type=float, help="l_B, absolute")
     ap.add_argument("--volume-rel", type=float, default=8.0, help="l_V / l_B (default 8)")
     ap.add_argument("--samples", type=int, default=200000)
+    ap.add_argument("--gradation", type=float, default=2.0,
+                    help="G of the graded ratio (default 2, mavr's default for a distance field)")
+    ap.add_argument("--outputs", nargs=2, metavar=("UNIFORM", "GRADED"),
+                    help="the uniform and graded outputs at L_B: tets per sided interface facet")
     args = ap.parse_args()
     vertices, tet_rows = read_medit(args.mesh)
     points = np.array(vertices, float)
@@ -81,10 +114,19 @@ def main():
     lb, lv = args.size_boundary, args.size_boundary * args.volume_rel
     size = lb + (lv - lb) * d / d.max()
     capped = np.maximum(lb, np.minimum(size, 2.0 * d))
+    graded = np.minimum(size, lb + (args.gradation - 1.0) * d)  # the size grows by at most G - 1 per unit distance
+    out = {}
+    if args.outputs:
+        uniform_tets, _ = sided_facets(args.outputs[0])
+        graded_tets, graded_sided = sided_facets(args.outputs[1])
+        out = {"uniform_tets": uniform_tets, "graded_tets": graded_tets, "graded_sided_facets": graded_sided,
+               "graded_tets_per_sided_facet": graded_tets / graded_sided,
+               "third_allows_tets_per_sided_facet": uniform_tets / 3.0 / graded_sided}
     print(json.dumps({"input": os.path.basename(args.mesh), "l_B": lb, "l_V": lv, "max_distance": float(d.max()),
                       "l_V_over_max_distance": lv / float(d.max()),
                       "ideal_ratio": float(np.mean((lb / size) ** 3)),
-                      "capped_ratio": float(np.mean((lb / capped) ** 3))}))
+                      "capped_ratio": float(np.mean((lb / capped) ** 3)),
+                      "gradation": args.gradation, "graded_ratio": float(np.mean((lb / graded) ** 3)), **out}))
 
 
 if __name__ == "__main__":

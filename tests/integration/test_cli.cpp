@@ -404,6 +404,42 @@ TEST(SizingCli, SessionKeepsTheOriginalsTopologyAtEveryStep) {
     EXPECT_TRUE(meshcheck("compare " + in.string() + " " + again.string())["topology_preserved"].get<bool>());
 }
 
+// A session step from a previous output runs without an imaginary layer, so
+// the box of a label image is one outer interface, not a region per face as
+// in the direct run: its PSS fit must still keep each face apart at the box's
+// edges (MlsOptions::pss_creases), or the last step rounds them (0.057 off
+// the planes at 2 voxels before).
+TEST(SizingCli, SessionKeepsAnImagesBoxFacesFlat) {
+    REQUIRE_SHARED();
+    const fs::path dir = temp_dir();
+    const fs::path in = kShared / "data/images/quadDomainCube.inr", out = dir / "box.mesh";
+    const CommandResult r = run(kMavr + " remesh " + in.string() + " -o " + out.string() + " --size-rel 8,4,2 -q");
+    ASSERT_EQ(r.status, 0) << r.out;
+    const mavr::MeshData mesh = mavr::read_mesh(dir / "box.step3.mesh");
+    std::map<std::array<std::uint32_t, 3>, int> facets;  // sorted facet -> number of tets
+    for (const auto& t : mesh.tets)
+        for (int i = 0; i < 4; ++i) {
+            std::array<std::uint32_t, 3> f{t[(i + 1) % 4], t[(i + 2) % 4], t[(i + 3) % 4]};
+            std::sort(f.begin(), f.end());
+            ++facets[f];
+        }
+    mavr::Vec3 lo = mesh.points.front(), hi = lo;
+    for (const auto& p : mesh.points) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+    std::set<std::uint32_t> outer;
+    for (const auto& [f, n] : facets)
+        if (n == 1) outer.insert(f.begin(), f.end());
+    ASSERT_GT(outer.size(), 100u);
+    std::size_t off = 0;
+    double worst = 0.0;
+    for (std::uint32_t v : outer) {
+        const mavr::Vec3& p = mesh.points[v];
+        const double d = std::min((p - lo).cwiseAbs().minCoeff(), (hi - p).cwiseAbs().minCoeff());
+        worst = std::max(worst, d);
+        if (d > 1e-9 * (hi - lo).norm()) ++off;
+    }
+    EXPECT_EQ(off, 0u) << "of " << outer.size() << " outer boundary vertices, up to " << worst << " off the box";
+}
+
 TEST(SizingCli, GradedMeshHasFewerTetsAndReportsTheLocalTarget) {
     REQUIRE_SHARED();
     const fs::path dir = temp_dir();
