@@ -193,7 +193,7 @@ struct RemeshCommand {
                                    "Adaptive: edge length l_V farthest from the interfaces (distance field)");
         auto* sbr = app->add_option("--size-boundary-rel", spec.boundary_rel, "Adaptive: l_B = S * l0 (Table 3's s_B)");
         auto* svr = app->add_option("--size-volume-rel", spec.volume_rel, "Adaptive: l_V = S * l_B (Table 3's s_V)");
-        for (auto* o : {sb, sv, sbr, svr}) o->excludes(abs)->excludes(rel);
+        for (auto* o : {sb, sv, sbr, svr}) o->excludes(abs)->excludes(rel)->check(cli::positive());
         sb->excludes(sbr);
         sv->excludes(svr);
         app->add_option("--distance-grid", spec.distance_grid,

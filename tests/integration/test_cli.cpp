@@ -308,6 +308,8 @@ TEST(Errors, WrongOptionsAreRejected) {
         {"--size 1 --cycles 100000000", "not in range 0 to 1000"},
         {"--size 1 --min-crease-length -2", "--min-crease-length: must be a number >= 0 (got -2)"},
         {"--size 1 --vsa-proxies 0", "--vsa-proxies: must be a positive number (got 0)"},
+        {"--size-boundary 0 --size-volume 1", "--size-boundary: must be a positive number (got 0)"},
+        {"--size-boundary-rel 1 --size-volume-rel nan", "--size-volume-rel: must be a positive number (got nan)"},
         {"--size 1e-9", "the target edge length 1e-09 asks for about"},
         {"--size-boundary 1e-9 --size-volume 1e-8", "choose a larger size"},
     };
