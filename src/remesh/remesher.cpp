@@ -53,6 +53,46 @@ using Clock = std::chrono::steady_clock;
 /// (ops::QualityBounds::restoring says why).
 constexpr double kRestoringSine = 0.17364817766693033;
 
+class Progress {
+public:
+    explicit Progress(std::ostream* out) : out_(out) {}
+    template <class... Args> void line(fmt::format_string<Args...> f, Args&&... args) {
+        if (out_) *out_ << fmt::format(f, std::forward<Args>(args)...) << '\n' << std::flush;
+    }
+private:
+    std::ostream* out_;
+};
+
+/// How far a long pass is, said every kSeconds while it runs (the clock read
+/// every 4096 steps): the first collapse pass over a whole label image's
+/// naive mesh (liver_crop: 66M tets) runs for many minutes.
+class PassTicker {
+public:
+    static constexpr double kSeconds = 30.0;
+    PassTicker(Progress& progress, const TetMesh& mesh) : progress_(progress), mesh_(mesh) {}
+    void start(const char* what) {
+        what_ = what;
+        steps_ = 0;
+        last_ = Clock::now();
+    }
+    /// Step k of `of` (0: not known ahead), `done` operations made so far.
+    void step(std::size_t k, std::size_t of, std::size_t done) {
+        if ((++steps_ & 4095u) != 0) return;
+        const auto now = Clock::now();
+        if (std::chrono::duration<double>(now - last_).count() < kSeconds) return;
+        last_ = now;
+        if (of > 0) progress_.line("  ... {}: {} of {} candidates, {} made, {} tets", what_, k, of, done, mesh_.num_tets());
+        else progress_.line("  ... {}: {} made, {} tets", what_, done, mesh_.num_tets());
+    }
+
+private:
+    Progress& progress_;
+    const TetMesh& mesh_;
+    const char* what_ = "";
+    std::size_t steps_ = 0;
+    Clock::time_point last_;
+};
+
 /// The iterations of the loop when the caller sets none: the paper's 5, and
 /// where a sizing field's sizes span a factor R, ceil(log2 R) more. Where the
 /// field asks for edges R times longer than the input's, one iteration takes
@@ -100,7 +140,7 @@ void renumber_spatially(TetMesh& mesh, std::vector<VertexKind>& kinds, features:
     for (VertexId& c : features.corners) c = map[c.index()];
 }
 
-std::size_t split_long_edges(ops::OpContext& ctx, const RemeshOptions& options) {
+std::size_t split_long_edges(ops::OpContext& ctx, const RemeshOptions& options, PassTicker& ticker) {
     TetMesh& mesh = ctx.mesh;
     auto ratio = [&](VertexId a, VertexId b) {
         const Vec3 &p = mesh.position(a), &q = mesh.position(b);
@@ -125,6 +165,7 @@ std::size_t split_long_edges(ops::OpContext& ctx, const RemeshOptions& options) 
     while (!queue.empty()) {
         const auto [key, a, b] = queue.top();
         queue.pop();
+        ticker.step(0, 0, splits);
         if (!mesh.is_alive(a) || !mesh.is_alive(b)) continue;
         const TetId t = mesh.find_edge(a, b);
         if (!t.valid()) continue;
@@ -149,7 +190,7 @@ std::size_t split_long_edges(ops::OpContext& ctx, const RemeshOptions& options) 
 /// too (never split): coarsening must clear the small imaginary tets that the
 /// layer has next to the boundary, or they block the boundary's collapses
 /// (hand.mesh at 2x: min dihedral 14 without, 28 with).
-std::size_t collapse_short_edges(ops::OpContext& ctx, std::map<std::string, std::size_t>& attempts) {
+std::size_t collapse_short_edges(ops::OpContext& ctx, std::map<std::string, std::size_t>& attempts, PassTicker& ticker) {
     TetMesh& mesh = ctx.mesh;
     auto candidate = [&](VertexId a, VertexId b) {
         return !mesh.is_dummy(a) && !mesh.is_dummy(b) && ctx.too_short(mesh.position(a), mesh.position(b));
@@ -163,6 +204,7 @@ std::size_t collapse_short_edges(ops::OpContext& ctx, std::map<std::string, std:
     std::size_t collapses = 0;
     std::vector<VertexId> ring;
     for (std::size_t k = 0; k < edges.size(); ++k) {
+        ticker.step(k, edges.size(), collapses);
         const auto [key, a, b] = edges[k];
         if (!mesh.is_alive(a) || !mesh.is_alive(b)) continue;
         if (!ctx.too_short(mesh.position(a), mesh.position(b))) continue;
@@ -247,7 +289,7 @@ std::size_t flip_pass(ops::OpContext& ctx, double threshold, const RemeshOptions
 }
 
 // ---- smooth ----------------------------------------------------------------
-std::size_t smooth_pass(ops::OpContext& ctx) {
+std::size_t smooth_pass(ops::OpContext& ctx, PassTicker& ticker) {
     TetMesh& mesh = ctx.mesh;
     std::size_t moves = 0;
     VertexStar scratch;
@@ -255,6 +297,7 @@ std::size_t smooth_pass(ops::OpContext& ctx) {
     for (VertexKind kind : {VertexKind::Feature, VertexKind::Surface, VertexKind::Volume})
         mesh.for_each_vertex([&](VertexId v) {
             if (ctx.kind(v) == kind && ops::smooth_vertex(ctx, v, scratch) == ops::SmoothResult::Moved) ++moves;
+            ticker.step(0, 0, moves);
         });
     return moves;
 }
@@ -327,15 +370,6 @@ const char* projection_name(Projection p) {
     return "auto";
 }
 
-class Progress {
-public:
-    explicit Progress(std::ostream* out) : out_(out) {}
-    template <class... Args> void line(fmt::format_string<Args...> f, Args&&... args) {
-        if (out_) *out_ << fmt::format(f, std::forward<Args>(args)...) << '\n' << std::flush;
-    }
-private:
-    std::ostream* out_;
-};
 
 /// The feature pre-process of a run (issue 5) and what the output needs of it.
 struct RunFeatures {
@@ -622,7 +656,9 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
     // more than a few seconds (the first passes of a fine run) says so when
     // it ends, so that a long iteration is not silent until its line.
     constexpr double kLongPass = 5.0;
+    PassTicker ticker(progress, mesh);
     auto timed = [&](double& seconds, const char* what, auto&& pass) {
+        ticker.start(what);
         const auto start = Clock::now();
         const std::size_t count = pass();
         const double took = seconds_since(start);
@@ -646,13 +682,13 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
         const auto start = Clock::now();
         RemeshPhaseStats s{.phase = "iteration", .iteration = it};
         s.splits = timed(s.split_seconds, "splits", [&] {
-            const std::size_t n = split_long_edges(ctx, options);
+            const std::size_t n = split_long_edges(ctx, options, ticker);
             renumber_spatially(mesh, kinds, feature_prep);  // after the splits: their new vertices are scattered
             return n;
         });
-        s.collapses = timed(s.collapse_seconds, "collapses", [&] { return collapse_short_edges(ctx, summary.collapse_attempts); });
+        s.collapses = timed(s.collapse_seconds, "collapses", [&] { return collapse_short_edges(ctx, summary.collapse_attempts, ticker); });
         s.flips = timed(s.flip_seconds, "flips", [&] { return flip_pass(ctx, kFlipThreshold, options); });
-        s.moves = timed(s.smooth_seconds, "moves", [&] { return smooth_pass(ctx) + fit_interfaces_to_samples(ctx); });
+        s.moves = timed(s.smooth_seconds, "moves", [&] { return smooth_pass(ctx, ticker) + fit_interfaces_to_samples(ctx); });
         record(std::move(s), start);
     }
     // The cycles flip and smooth, and also collapse the edges still under
@@ -666,9 +702,9 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
     for (int c = 1; c <= options.cycles; ++c) {
         const auto start = Clock::now();
         RemeshPhaseStats s{.phase = "cycle", .iteration = c};
-        s.collapses = timed(s.collapse_seconds, "collapses", [&] { return collapse_short_edges(ctx, summary.collapse_attempts); });
+        s.collapses = timed(s.collapse_seconds, "collapses", [&] { return collapse_short_edges(ctx, summary.collapse_attempts, ticker); });
         s.flips = timed(s.flip_seconds, "flips", [&] { return flip_pass(ctx, kFlipThreshold, options); });
-        s.moves = timed(s.smooth_seconds, "moves", [&] { return smooth_pass(ctx) + fit_interfaces_to_samples(ctx); });
+        s.moves = timed(s.smooth_seconds, "moves", [&] { return smooth_pass(ctx, ticker) + fit_interfaces_to_samples(ctx); });
         record(std::move(s), start);
     }
     if (options.sliver_removal) {
