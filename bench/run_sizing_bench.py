@@ -18,9 +18,10 @@ distance relative to the diagonal, minimum dihedral angle, topology) and mavr's 
 (--mesh-sb, --image-sb). The distance-field time is read from mavr's progress line
 ("sizing: ... distance field ... in X s").
 
-liver_crop.inr.gz (336x281x138 voxels, every slice labeled: a 65M-tet naive mesh) is too large
-for the 2-core development machine; by default it is first downsampled by 3 along each axis
-(nearest voxel, `--liver-downsample`, 0 keeps it whole), with /usr/bin/python3 + numpy.
+liver_crop.inr.gz (336x281x138 voxels, every slice labeled: a 65M-tet naive mesh) takes 11 min
+and 15 GB for its graded run alone on the 2-core development machine (session 20), its uniform
+run longer; by default it is first downsampled by 3 along each axis (nearest voxel,
+`--liver-downsample`, 0 keeps it whole), with /usr/bin/python3 + numpy.
 
   bench/run_sizing_bench.py --mavr build/mavr --markdown
   bench/run_sizing_bench.py --inputs cgal_sphere.mesh t16.mesh --no-session
