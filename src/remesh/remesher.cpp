@@ -53,6 +53,7 @@ using Clock = std::chrono::steady_clock;
 /// (ops::QualityBounds::restoring says why).
 constexpr double kRestoringSine = 0.17364817766693033;
 
+/// The run's progress lines (RemeshOptions::progress; none when null).
 class Progress {
 public:
     explicit Progress(std::ostream* out) : out_(out) {}
@@ -369,7 +370,6 @@ const char* projection_name(Projection p) {
     }
     return "auto";
 }
-
 
 /// The feature pre-process of a run (issue 5) and what the output needs of it.
 struct RunFeatures {
