@@ -202,22 +202,34 @@ std::size_t collapse_short_edges(ops::OpContext& ctx, std::map<std::string, std:
             edges.push_back({(mesh.position(a) - mesh.position(b)).norm() / ctx.target_at(mesh.position(a), mesh.position(b)), a, b});
     });
     std::sort(edges.begin(), edges.end());  // shortest first
+    // The edges a collapse made short, after the sorted ones, in the order
+    // they came: 8 bytes each, not a candidate's 16 (coarsening liver_crop's
+    // naive mesh appends 223M of them to its 79M sorted candidates).
+    std::vector<std::array<VertexId, 2>> later;
     std::size_t collapses = 0;
     std::vector<VertexId> ring;
-    for (std::size_t k = 0; k < edges.size(); ++k) {
-        ticker.step(k, edges.size(), collapses);
-        const auto [key, a, b] = edges[k];
-        if (!mesh.is_alive(a) || !mesh.is_alive(b)) continue;
-        if (!ctx.too_short(mesh.position(a), mesh.position(b))) continue;
+    auto attempt = [&](VertexId a, VertexId b) {
+        if (!mesh.is_alive(a) || !mesh.is_alive(b)) return;
+        if (!ctx.too_short(mesh.position(a), mesh.position(b))) return;
         VertexId survivor;
         const ops::CollapseFailure result = ops::collapse_edge(ctx, a, b, {}, &survivor);
-        if (result == ops::CollapseFailure::NotAnEdge) continue;
+        if (result == ops::CollapseFailure::NotAnEdge) return;
         ++attempts[ops::to_string(result)];
-        if (result != ops::CollapseFailure::None) continue;
+        if (result != ops::CollapseFailure::None) return;
         ++collapses;
         mesh.vertex_neighbors(survivor, ring);
         for (VertexId w : ring)
-            if (candidate(survivor, w)) edges.push_back({0.0, std::min(survivor, w), std::max(survivor, w)});
+            if (candidate(survivor, w)) later.push_back({std::min(survivor, w), std::max(survivor, w)});
+    };
+    for (std::size_t k = 0; k < edges.size(); ++k) {
+        ticker.step(k, edges.size() + later.size(), collapses);
+        attempt(edges[k].a, edges[k].b);
+    }
+    const std::size_t sorted = edges.size();
+    edges = {};
+    for (std::size_t k = 0; k < later.size(); ++k) {  // grows while it runs
+        ticker.step(sorted + k, sorted + later.size(), collapses);
+        attempt(later[k][0], later[k][1]);
     }
     return collapses;
 }
