@@ -592,6 +592,7 @@ RemeshResult remesh(const MeshData& input, const RemeshOptions& options, const R
     // Features (issue 5): creases label the imaginary tets, user polylines become tagged edges.
     auto step_start = Clock::now();
     RunFeatures run_features = prepare_run_features(mesh, data, options, target, progress);
+    data = {};  // the mesh holds it now: its memory back before the passes (the whole liver_crop: 1.6 GB)
     summary.features = run_features.summary;
     features::Prepared& feature_prep = run_features.prepared;
     std::vector<VertexKind> kinds = classify_all(mesh, &feature_prep.tags);
