@@ -465,7 +465,10 @@ int run(int argc, char** argv) {
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
-        return app.exit(e);
+        if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+        // A wrong option fails as every other error does (README): named, exit 1.
+        std::cerr << "mavr: error: " << e.what() << "\nRun with --help for more information.\n";
+        return 1;
     }
     return 0;
 }

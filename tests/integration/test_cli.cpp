@@ -315,7 +315,8 @@ TEST(Errors, WrongOptionsAreRejected) {
     };
     for (const auto& [args, message] : cases) {
         const CommandResult r = run(kMavr + " remesh " + in + " -o " + out + " " + args);
-        EXPECT_NE(r.status, 0) << args;
+        EXPECT_EQ(r.status, 1) << args;  // option errors as every other error
+        EXPECT_NE(r.out.find("mavr: error: "), std::string::npos) << args << "\n" << r.out;
         EXPECT_NE(r.out.find(message), std::string::npos) << args << "\n" << r.out;
         EXPECT_FALSE(fs::exists(out)) << args;
     }
