@@ -24,6 +24,7 @@
 #include "remesh/models.hpp"
 #include "remesh/sliver_removal.hpp"
 
+#include <mavr/realloc_array.hpp>
 #include <mavr/remesh.hpp>
 #include <mavr/sizing.hpp>
 #include <mavr/tet_mesh.hpp>
@@ -196,7 +197,9 @@ std::size_t collapse_short_edges(ops::OpContext& ctx, std::map<std::string, std:
     auto candidate = [&](VertexId a, VertexId b) {
         return !mesh.is_dummy(a) && !mesh.is_dummy(b) && ctx.too_short(mesh.position(a), mesh.position(b));
     };
-    std::vector<EdgeCandidate> edges;
+    // (ReallocArray: growing, they are never resident twice; a whole image's
+    // naive mesh has tens of millions of them)
+    ReallocArray<EdgeCandidate> edges;
     mesh.for_each_edge([&](TetId, VertexId a, VertexId b) {
         if (candidate(a, b))
             edges.push_back({(mesh.position(a) - mesh.position(b)).norm() / ctx.target_at(mesh.position(a), mesh.position(b)), a, b});
@@ -205,7 +208,7 @@ std::size_t collapse_short_edges(ops::OpContext& ctx, std::map<std::string, std:
     // The edges a collapse made short, after the sorted ones, in the order
     // they came: 8 bytes each, not a candidate's 16 (coarsening liver_crop's
     // naive mesh appends 223M of them to its 79M sorted candidates).
-    std::vector<std::array<VertexId, 2>> later;
+    ReallocArray<std::array<VertexId, 2>> later;
     std::size_t collapses = 0;
     std::vector<VertexId> ring;
     auto attempt = [&](VertexId a, VertexId b) {
@@ -226,7 +229,7 @@ std::size_t collapse_short_edges(ops::OpContext& ctx, std::map<std::string, std:
         attempt(edges[k].a, edges[k].b);
     }
     const std::size_t sorted = edges.size();
-    edges = {};
+    edges = ReallocArray<EdgeCandidate>();
     for (std::size_t k = 0; k < later.size(); ++k) {  // grows while it runs
         ticker.step(sorted + k, sorted + later.size(), collapses);
         attempt(later[k][0], later[k][1]);
