@@ -116,8 +116,8 @@ public:
     /// (oriented from the lower label to the higher one): then the samples
     /// near a crease (MlsOptions::creases; PSS: pss_creases) whose normal
     /// departs from it by more than kFacingAngleDegrees are left out of the
-    /// fit, so that a point beside a crease goes onto its own side's surface instead of a
-    /// blend of both sides, which bulges out of a convex crease (the
+    /// fit, so that a point beside a crease goes onto its own side's surface
+    /// instead of a blend of both sides, which bulges out of a convex crease (the
     /// self-intersecting ring's box ends: at 0.5x 1.3e-2 from the input with
     /// the blend, 4e-3 without projection). Where no sample is left within
     /// reach, all of them are fitted.

@@ -419,23 +419,17 @@ TEST(SizingCli, SessionKeepsAnImagesBoxFacesFlat) {
     const CommandResult r = run(kMavr + " remesh " + in.string() + " -o " + out.string() + " --size-rel 8,4,2 -q");
     ASSERT_EQ(r.status, 0) << r.out;
     const mavr::MeshData mesh = mavr::read_mesh(dir / "box.step3.mesh");
-    std::map<std::array<std::uint32_t, 3>, int> facets;  // sorted facet -> number of tets
-    for (const auto& t : mesh.tets)
-        for (int i = 0; i < 4; ++i) {
-            std::array<std::uint32_t, 3> f{t[(i + 1) % 4], t[(i + 2) % 4], t[(i + 3) % 4]};
-            std::sort(f.begin(), f.end());
-            ++facets[f];
-        }
     mavr::Vec3 lo = mesh.points.front(), hi = lo;
     for (const auto& p : mesh.points) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
-    std::set<std::uint32_t> outer;
-    for (const auto& [f, n] : facets)
-        if (n == 1) outer.insert(f.begin(), f.end());
+    std::set<std::array<double, 3>> outer;  // the corners of the faces with the outside (label 0)
+    for (const auto& t : interface_triangles(mesh))
+        if (t[9] == 0)
+            for (int k = 0; k < 3; ++k) outer.insert({t[3 * k], t[3 * k + 1], t[3 * k + 2]});
     ASSERT_GT(outer.size(), 100u);
     std::size_t off = 0;
     double worst = 0.0;
-    for (std::uint32_t v : outer) {
-        const mavr::Vec3& p = mesh.points[v];
+    for (const auto& c : outer) {
+        const mavr::Vec3 p(c[0], c[1], c[2]);
         const double d = std::min((p - lo).cwiseAbs().minCoeff(), (hi - p).cwiseAbs().minCoeff());
         worst = std::max(worst, d);
         if (d > 1e-9 * (hi - lo).norm()) ++off;
