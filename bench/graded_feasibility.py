@@ -38,8 +38,9 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from hausdorff_floor import read_medit  # noqa: E402
 
 
-def interface_facets(tets, labels):
-    """Facets between two different labels (label 0 and the outside count), as vertex triples."""
+def classified_facets(tets, labels):
+    """(sorted facet keys, indices of the outer boundary's, indices of those between two labels):
+    a facet of one tet is on the outer boundary unless that tet is background (label <= 0)."""
     faces = np.concatenate([tets[:, [1, 2, 3]], tets[:, [0, 2, 3]], tets[:, [0, 1, 3]], tets[:, [0, 1, 2]]])
     owner = np.tile(labels, 4)
     key = np.sort(faces, axis=1)
@@ -49,9 +50,12 @@ def interface_facets(tets, labels):
     counts = np.diff(np.r_[starts, len(key)])
     single = starts[counts == 1]
     double = starts[(counts == 2)]
-    differ = double[owner[double] != owner[double + 1]]
-    # a facet of one tet is on the outer boundary (unless that tet is background)
-    outer = single[owner[single] > 0]
+    return key, single[owner[single] > 0], double[owner[double] != owner[double + 1]]
+
+
+def interface_facets(tets, labels):
+    """Facets between two different labels (label 0 and the outside count), as vertex triples."""
+    key, outer, differ = classified_facets(tets, labels)
     return key[np.r_[outer, differ]]
 
 
@@ -61,17 +65,8 @@ def sided_facets(path):
     _, rows = read_medit(path)
     rows = np.array(rows, np.int64)
     rows = rows[rows[:, 4] > 0] if (rows[:, 4] > 0).any() else rows
-    tets, labels = rows[:, :4], rows[:, 4]
-    faces = np.sort(np.concatenate([tets[:, [1, 2, 3]], tets[:, [0, 2, 3]], tets[:, [0, 1, 3]], tets[:, [0, 1, 2]]]),
-                    axis=1)
-    owner = np.tile(labels, 4)
-    _, inverse, counts = np.unique(faces, axis=0, return_inverse=True, return_counts=True)
-    inverse = inverse.ravel()
-    lo = np.full(len(counts), np.iinfo(np.int64).max)
-    hi = np.full(len(counts), np.iinfo(np.int64).min)
-    np.minimum.at(lo, inverse, owner)
-    np.maximum.at(hi, inverse, owner)
-    return len(tets), int((counts == 1).sum() + 2 * ((counts == 2) & (lo != hi)).sum())
+    _, outer, differ = classified_facets(rows[:, :4], np.maximum(rows[:, 4], 1))
+    return len(rows), len(outer) + 2 * len(differ)
 
 
 def surface_samples(points, facets, n, rng):
